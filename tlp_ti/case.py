@@ -1,0 +1,211 @@
+"""One simulation case: tethers, platform, sea, current, prescribed motion, solver and initial state.
+
+Every parameter may differ from case to case. Parameters have dotted names
+(``tether.tension``, ``sea.wave_period``, ``solver.nodes``) used by ``Case.with_values``,
+configuration files and ``--set`` overrides.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Callable
+
+from .current import Current
+from .errors import ParameterError, StabilityError, check_integer, check_number
+from .motion import PrescribedMotion
+from .platform import Platform, platform_preset, simiu_carasso_1985
+from .sea import Sea
+from .tether import Tether
+
+MODELS = ("curved", "straight", "prescribed")
+
+
+@dataclass(frozen=True)
+class Solver:
+    """``nodes`` tether segments (``nodes + 1`` grid points, ``nodes - 1`` free interior points).
+
+    The time step is ``cfl`` times the string's stability limit ``dz / c`` unless ``time_step``
+    forces one; either is then reduced so that it divides the output interval exactly.
+    """
+
+    nodes: int = 60
+    cfl: float = 0.9
+    time_step: float | None = None
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "nodes", check_integer("solver.nodes", self.nodes, ge=4, le=20000))
+        set_(self, "cfl", check_number("solver.cfl", self.cfl, gt=0, le=1))
+        if self.time_step is not None:
+            set_(self, "time_step", check_number("solver.time_step", self.time_step, unit="s", gt=0))
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """State at t = 0. The tether is straight from the anchor to ``surge`` and at rest unless
+    ``tether_displacement`` / ``tether_velocity`` (functions of the height z in metres) are given.
+    Ignored by the ``prescribed`` model's platform, whose motion is given."""
+
+    surge: float = 0.0
+    surge_velocity: float = 0.0
+    tether_displacement: Callable | None = None
+    tether_velocity: Callable | None = None
+
+    def __post_init__(self):
+        set_ = object.__setattr__
+        set_(self, "surge", check_number("initial.surge", self.surge, unit="m"))
+        set_(self, "surge_velocity", check_number("initial.surge_velocity", self.surge_velocity, unit="m/s"))
+        for name in ("tether_displacement", "tether_velocity"):
+            value = getattr(self, name)
+            if value is not None and not callable(value):
+                raise ParameterError(f"initial.{name}", value, "a function of the height z (m)")
+
+
+SECTIONS = ("tether", "platform", "sea", "current", "motion", "solver", "initial")
+
+
+@dataclass(frozen=True)
+class Case:
+    tether: Tether = field(default_factory=Tether)
+    platform: Platform = field(default_factory=simiu_carasso_1985)
+    sea: Sea = field(default_factory=Sea)
+    current: Current = field(default_factory=Current)
+    motion: PrescribedMotion = field(default_factory=PrescribedMotion)
+    solver: Solver = field(default_factory=Solver)
+    initial: InitialState = field(default_factory=InitialState)
+
+    def __post_init__(self):
+        for name, kind in (
+            ("tether", Tether),
+            ("platform", Platform),
+            ("sea", Sea),
+            ("current", Current),
+            ("motion", PrescribedMotion),
+            ("solver", Solver),
+            ("initial", InitialState),
+        ):
+            if not isinstance(getattr(self, name), kind):
+                raise ParameterError(name, getattr(self, name), f"a tlp_ti.{kind.__name__}")
+        keel = self.keel_depth
+        if not keel < self.sea.water_depth:
+            raise ParameterError(
+                "sea.water_depth", self.sea.water_depth, f"> the current's keel depth {keel:g} m"
+            )
+        if self.platform.keel_depth >= self.sea.water_depth:
+            raise ParameterError(
+                "sea.water_depth", self.sea.water_depth, f"> the platform's keel depth {self.platform.keel_depth:g} m"
+            )
+        limit = self.stability_limit
+        if self.solver.time_step is not None and self.solver.time_step > limit:
+            raise StabilityError(
+                "solver.time_step",
+                self.solver.time_step,
+                f"<= the stability limit {limit:.6g} s (tether node spacing / wave speed)",
+            )
+
+    # Derived quantities -----------------------------------------------------------------
+    @property
+    def keel_depth(self) -> float:
+        """Depth where the current stops: the current's own keel depth, else the platform's."""
+        if self.current.keel_depth is not None:
+            return self.current.keel_depth
+        return self.platform.keel_depth
+
+    @property
+    def node_spacing(self) -> float:
+        return self.tether.length / self.solver.nodes
+
+    @property
+    def stability_limit(self) -> float:
+        """Largest stable time step of the explicit string scheme, dz / c (CFL = 1)."""
+        return self.node_spacing / self.tether.wave_speed(self.sea.water_density)
+
+    @property
+    def target_time_step(self) -> float:
+        if self.solver.time_step is not None:
+            return self.solver.time_step
+        return self.solver.cfl * self.stability_limit
+
+    @property
+    def platform_added_mass(self) -> float:
+        return self.platform.added_mass(self.sea.water_density)
+
+    # Changing values by dotted name ------------------------------------------------------
+    def with_values(self, values: dict | None = None, **keyword_values) -> "Case":
+        """A copy with parameters replaced by dotted name:
+        ``case.with_values({"tether.tension": 2e7, "sea.wave_period": 12.0})``.
+
+        ``platform.preset`` rebuilds the hull from the named preset (keeping ``platform.mass``
+        if it is given too). Unknown names raise ``ParameterError`` with the known ones.
+        """
+        values = dict(values or {})
+        values.update({key.replace("__", "."): value for key, value in keyword_values.items()})
+        by_section: dict[str, dict] = {}
+        for key, value in values.items():
+            section, _, name = key.partition(".")
+            if section not in SECTIONS or not name:
+                raise ParameterError(key, value, "a parameter named section.name with section one of " + ", ".join(SECTIONS))
+            by_section.setdefault(section, {})[name] = value
+        replaced = {}
+        for section, changes in by_section.items():
+            current = getattr(self, section)
+            if section == "platform":
+                replaced[section] = _replace_platform(current, changes)
+                continue
+            known = [f.name for f in dataclasses.fields(current)]
+            for name in changes:
+                if name not in known:
+                    raise ParameterError(f"{section}.{name}", changes[name], f"a known parameter of {section}: " + ", ".join(known))
+            replaced[section] = dataclasses.replace(current, **changes)
+        return dataclasses.replace(self, **replaced)
+
+
+def _replace_platform(platform: Platform, changes: dict) -> Platform:
+    changes = dict(changes)
+    known = ("preset", "mass", "slices_per_column")
+    for name in changes:
+        if name not in known:
+            raise ParameterError(f"platform.{name}", changes[name], "a known parameter of platform: " + ", ".join(known))
+    if "preset" in changes or "slices_per_column" in changes:
+        name = changes.pop("preset", platform.preset)
+        options = {}
+        if "slices_per_column" in changes:
+            options["slices_per_column"] = changes.pop("slices_per_column")
+        rebuilt = platform_preset(name, **options)
+        platform = rebuilt if "mass" in changes else dataclasses.replace(rebuilt, mass=platform.mass)
+    if "mass" in changes:
+        platform = dataclasses.replace(platform, mass=changes["mass"])
+    return platform
+
+
+def paper_case(**dotted_values) -> Case:
+    """The case of Simiu & Carasso (1985): 600 m, 16 tethers, 15 s / 25 m wave, 1.4 -> 0.9 m/s current."""
+    case = Case()
+    if dotted_values:
+        case = case.with_values(**dotted_values)
+    return case
+
+
+def check_models(models) -> tuple[str, ...]:
+    if isinstance(models, str):
+        models = (models,)
+    models = tuple(models)
+    if not models:
+        raise ParameterError("models", models, "a non-empty list of " + ", ".join(MODELS))
+    for model in models:
+        if model not in MODELS:
+            raise ParameterError("models", model, "one of " + ", ".join(MODELS))
+    if len(set(models)) != len(models):
+        raise ParameterError("models", models, "a list without repeats")
+    return models
+
+
+def check_run_settings(duration, history_interval, snapshot_times):
+    duration = check_number("duration", duration, unit="s", gt=0)
+    history_interval = check_number("output.history_interval", history_interval, unit="s", gt=0, le=duration)
+    snapshots = []
+    for index, value in enumerate(snapshot_times or ()):
+        snapshots.append(check_number(f"output.snapshot_times[{index}]", value, unit="s", ge=0, le=duration))
+    return duration, history_interval, tuple(snapshots)
+

@@ -1,0 +1,324 @@
+"""The one place that builds xarray objects: the variable registry, CF attributes and NetCDF I/O.
+
+Every variable and coordinate written by tlp_ti takes ``units``, ``long_name`` and, where CF-1.11
+has one, ``standard_name`` from :data:`VARIABLES`. Case parameters are coordinates along ``case``
+named ``section_parameter`` after their dotted names (``tether.tension`` -> ``tether_tension``).
+"""
+
+from __future__ import annotations
+
+import datetime
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import kernels as K
+
+CONVENTIONS = "CF-1.11"
+REFERENCES = (
+    "Simiu, E. and Carasso, A. (1985): Interdependence between dynamic surge motions of platform "
+    "and tethers for a deep water TLP. Behaviour of Offshore Structures (BOSS '85), Delft."
+)
+
+# name -> attributes. Dimensionless quantities carry units "1"; strings carry none.
+VARIABLES: dict[str, dict] = {
+    # dimensions and their coordinates
+    "case": {"units": "1", "long_name": "case number in the batch"},
+    "model": {"long_name": "tether model (curved: tether PDE; straight: slope Y/L; prescribed: given platform motion)"},
+    "time": {"units": "s", "long_name": "time since the start of the simulation", "standard_name": "time"},
+    "snapshot": {"units": "1", "long_name": "tether shape snapshot number"},
+    "snapshot_time": {"units": "s", "long_name": "time of the tether shape snapshot", "standard_name": "time"},
+    "z": {"units": "1", "long_name": "height above the anchor as a fraction of the tether length"},
+    "element": {"units": "1", "long_name": "Morison element number"},
+    "height_above_anchor": {"units": "m", "long_name": "height above the tether anchor"},
+    # results
+    "surge": {"units": "m", "long_name": "platform surge displacement Y(t) = y(L, t)"},
+    "surge_velocity": {"units": "m s-1", "long_name": "platform surge velocity"},
+    "top_slope": {"units": "1", "long_name": "tether slope dy/dz at the top connection (z = L)"},
+    "restoring_force": {
+        "units": "N",
+        "long_name": "horizontal tether force at the top connections, n T dy/dz(L), pulling the platform towards -x",
+    },
+    "hydrodynamic_force": {"units": "N", "long_name": "Morison force on the platform (current and wave)"},
+    "mechanical_energy": {
+        "units": "J",
+        "long_name": "kinetic and elastic energy of platform and tethers (straight: platform and linear spring)",
+    },
+    "tether_displacement": {"units": "m", "long_name": "horizontal tether displacement y(z, t)"},
+    "model_status": {
+        "units": "1",
+        "long_name": "run status of the case with this model",
+        "flag_values": np.array([0, 1], dtype=np.int8),
+        "flag_meanings": "ok diverged",
+    },
+    "status": {
+        "units": "1",
+        "long_name": "run status of the case (worst over its models)",
+        "flag_values": np.array([0, 1], dtype=np.int8),
+        "flag_meanings": "ok diverged",
+    },
+    "divergence_time": {"units": "s", "long_name": "time of the first sample found diverged (NaN: none)"},
+    # per-element hull description
+    "element_x": {"units": "m", "long_name": "Morison element position along the surge direction"},
+    "element_depth": {"units": "m", "long_name": "Morison element centre depth below still water"},
+    "element_volume": {"units": "m3", "long_name": "Morison element volume"},
+    "element_area": {"units": "m2", "long_name": "Morison element area projected normal to the flow"},
+    "element_drag_coefficient": {"units": "1", "long_name": "Morison element drag coefficient Cd"},
+    "element_inertia_coefficient": {"units": "1", "long_name": "Morison element inertia coefficient Cm"},
+    # case parameters (coordinates along case)
+    "tether_length": {"units": "m", "long_name": "tether length L"},
+    "tether_count": {"units": "1", "long_name": "number of tethers n"},
+    "tether_mass_per_length": {"units": "kg m-1", "long_name": "tether structural mass per length m0"},
+    "tether_diameter": {"units": "m", "long_name": "tether diameter D"},
+    "tether_tension": {"units": "N", "long_name": "tether tension T"},
+    "tether_added_mass_coefficient": {"units": "1", "long_name": "tether added-mass coefficient Ca"},
+    "tether_drag_coefficient": {"units": "1", "long_name": "tether drag coefficient Cd"},
+    "tether_wave_speed": {"units": "m s-1", "long_name": "transverse wave speed along the tether sqrt(T/(m0+ma))"},
+    "platform_preset": {"long_name": "platform hull preset"},
+    "platform_mass": {"units": "kg", "long_name": "platform mass M"},
+    "platform_added_mass": {"units": "kg", "long_name": "platform surge added mass A = sum (Cm - 1) rho V"},
+    "platform_displaced_volume": {"units": "m3", "long_name": "platform displaced volume"},
+    "platform_keel_depth": {"units": "m", "long_name": "platform keel depth below still water"},
+    "sea_spectrum": {"long_name": "sea state kind"},
+    "sea_wave_height": {"units": "m", "long_name": "regular wave height H (crest to trough)"},
+    "sea_wave_period": {"units": "s", "long_name": "regular wave period"},
+    "sea_wave_number": {"units": "m-1", "long_name": "wave number k (rad per metre)"},
+    "sea_water_depth": {
+        "units": "m",
+        "long_name": "water depth used by the wave kinematics (inf: deep water)",
+        "standard_name": "sea_floor_depth_below_sea_surface",
+    },
+    "sea_water_density": {"units": "kg m-3", "long_name": "water density", "standard_name": "sea_water_density"},
+    "sea_ramp_duration": {"units": "s", "long_name": "wave fade-in duration"},
+    "sea_displaced_kinematics": {"units": "1", "long_name": "wave kinematics at the displaced platform position (1) or not (0)"},
+    "current_surface_speed": {"units": "m s-1", "long_name": "current speed at the surface", "standard_name": "sea_water_speed"},
+    "current_keel_speed": {"units": "m s-1", "long_name": "current speed at the keel", "standard_name": "sea_water_speed"},
+    "current_keel_depth": {"units": "m", "long_name": "depth below which there is no current"},
+    "motion_mean_offset": {"units": "m", "long_name": "prescribed motion: mean surge Y0"},
+    "motion_amplitude": {"units": "m", "long_name": "prescribed motion: surge amplitude a"},
+    "motion_period": {"units": "s", "long_name": "prescribed motion: period"},
+    "motion_ramp_duration": {"units": "s", "long_name": "prescribed motion: fade-in duration"},
+    "solver_nodes": {"units": "1", "long_name": "tether segments N"},
+    "solver_cfl": {"units": "1", "long_name": "requested Courant number c dt / dz"},
+    "solver_time_step": {"units": "s", "long_name": "time step used"},
+    "solver_courant_number": {"units": "1", "long_name": "Courant number c dt / dz used"},
+    "initial_surge": {"units": "m", "long_name": "surge at t = 0"},
+    "initial_surge_velocity": {"units": "m s-1", "long_name": "surge velocity at t = 0"},
+}
+
+
+def attributes(name: str) -> dict:
+    """Registry attributes of ``name``; unknown names are a programming error."""
+    try:
+        return dict(VARIABLES[name])
+    except KeyError:
+        raise KeyError(f"{name!r} is not in tlp_ti.dataset.VARIABLES; add it there with units and long_name") from None
+
+
+def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
+    def column(getter, dtype=float):
+        return np.array([getter(c) for c in cases], dtype=dtype)
+
+    speed = np.array([c.tether.wave_speed(c.sea.water_density) for c in cases])
+    return {
+        "tether_length": column(lambda c: c.tether.length),
+        "tether_count": column(lambda c: c.tether.count, np.int32),
+        "tether_mass_per_length": column(lambda c: c.tether.mass_per_length),
+        "tether_diameter": column(lambda c: c.tether.diameter),
+        "tether_tension": column(lambda c: c.tether.tension),
+        "tether_added_mass_coefficient": column(lambda c: c.tether.added_mass_coefficient),
+        "tether_drag_coefficient": column(lambda c: c.tether.drag_coefficient),
+        "tether_wave_speed": speed,
+        "platform_preset": column(lambda c: c.platform.preset, object),
+        "platform_mass": column(lambda c: c.platform.mass),
+        "platform_added_mass": column(lambda c: c.platform_added_mass),
+        "platform_displaced_volume": column(lambda c: c.platform.displaced_volume),
+        "platform_keel_depth": column(lambda c: c.platform.keel_depth),
+        "sea_spectrum": column(lambda c: c.sea.spectrum, object),
+        "sea_wave_height": column(lambda c: c.sea.wave_height),
+        "sea_wave_period": column(lambda c: c.sea.wave_period),
+        "sea_wave_number": column(lambda c: c.sea.wave_number),
+        "sea_water_depth": column(lambda c: c.sea.water_depth),
+        "sea_water_density": column(lambda c: c.sea.water_density),
+        "sea_ramp_duration": column(lambda c: c.sea.ramp_duration),
+        "sea_displaced_kinematics": column(lambda c: int(c.sea.displaced_kinematics), np.int8),
+        "current_surface_speed": column(lambda c: c.current.surface_speed),
+        "current_keel_speed": column(lambda c: c.current.keel_speed),
+        "current_keel_depth": column(lambda c: c.keel_depth),
+        "motion_mean_offset": column(lambda c: c.motion.mean_offset),
+        "motion_amplitude": column(lambda c: c.motion.amplitude),
+        "motion_period": column(lambda c: c.motion.period),
+        "motion_ramp_duration": column(lambda c: c.motion.ramp_duration),
+        "solver_nodes": column(lambda c: c.solver.nodes, np.int32),
+        "solver_cfl": column(lambda c: c.solver.cfl),
+        "solver_time_step": packed.time_step.copy(),
+        "solver_courant_number": speed * packed.time_step / column(lambda c: c.node_spacing),
+        "initial_surge": column(lambda c: c.initial.surge),
+        "initial_surge_velocity": column(lambda c: c.initial.surge_velocity),
+    }
+
+
+def _element_variables(cases) -> dict[str, np.ndarray]:
+    n_elements = max(len(c.platform.elements) for c in cases)
+    fields = {
+        "element_x": "x",
+        "element_depth": "depth",
+        "element_volume": "volume",
+        "element_area": "area",
+        "element_drag_coefficient": "drag_coefficient",
+        "element_inertia_coefficient": "inertia_coefficient",
+    }
+    out = {}
+    for name, attribute in fields.items():
+        table = np.full((len(cases), n_elements), np.nan)
+        for index, case in enumerate(cases):
+            values = [getattr(e, attribute) for e in case.platform.elements]
+            table[index, : len(values)] = values
+        out[name] = table
+    return out
+
+
+def _summary(values):
+    """A scalar attribute when all cases agree, else the sorted distinct values."""
+    distinct = np.unique(np.asarray(values))
+    return distinct[0].item() if distinct.size == 1 else distinct
+
+
+def build_dataset(raw, history: str | None = None) -> xr.Dataset:
+    """Dataset of one batch run (:class:`tlp_ti.engine.RawResult`)."""
+    import taichi
+
+    from . import __version__
+
+    packed = raw.packed
+    cases, models = packed.cases, packed.models
+    n_cases, n_models = len(cases), len(models)
+    shape = (n_cases, n_models, packed.n_samples)
+    samples = raw.samples.reshape(n_cases, n_models, packed.n_samples, K.N_OUTPUT).astype(np.float64)
+    row_status = raw.status.reshape(n_cases, n_models).astype(np.int8)
+    count = np.array([c.tether.count for c in cases], dtype=float)
+    tension = np.array([c.tether.tension for c in cases])
+
+    diverged_time = np.full((n_cases, n_models), np.nan)
+    for case_index, model_index in zip(*np.nonzero(row_status)):
+        finite = np.isfinite(samples[case_index, model_index, :, K.O_SURGE])
+        first_bad = int(np.argmin(finite)) if not finite.all() else packed.n_samples - 1
+        diverged_time[case_index, model_index] = first_bad * packed.history_interval
+
+    dims = ("case", "model", "time")
+    data = {
+        "surge": (dims, samples[..., K.O_SURGE]),
+        "surge_velocity": (dims, samples[..., K.O_SURGE_VELOCITY]),
+        "top_slope": (dims, samples[..., K.O_TOP_SLOPE]),
+        "restoring_force": (dims, (count * tension)[:, None, None] * samples[..., K.O_TOP_SLOPE]),
+        "hydrodynamic_force": (dims, samples[..., K.O_HYDRODYNAMIC_FORCE]),
+        "mechanical_energy": (dims, samples[..., K.O_ENERGY]),
+        "model_status": (("case", "model"), row_status),
+        "status": (("case",), row_status.max(axis=1)),
+        "divergence_time": (("case", "model"), diverged_time),
+    }
+    assert data["surge"][1].shape == shape
+    for name, table in _element_variables(cases).items():
+        data[name] = (("case", "element"), table)
+
+    coords = {
+        "case": np.arange(n_cases, dtype=np.int64),
+        "model": np.array(models, dtype=object),
+        "time": packed.times,
+    }
+    if len(packed.snapshot_samples):
+        coords["snapshot"] = np.arange(len(packed.snapshot_samples), dtype=np.int64)
+        coords["snapshot_time"] = ("snapshot", packed.snapshot_samples * packed.history_interval)
+        data["tether_displacement"] = (("case", "model", "snapshot", "z"), _snapshots_on_common_grid(raw))
+        max_nodes = max(c.solver.nodes for c in cases)
+        z = np.linspace(0.0, 1.0, max_nodes + 1)
+        coords["z"] = z
+        coords["height_above_anchor"] = (("case", "z"), np.outer([c.tether.length for c in cases], z))
+    for name, values in _case_parameters(cases, packed).items():
+        coords[name] = ("case", values)
+
+    ds = xr.Dataset(data, coords=coords)
+    for name in list(ds.variables):
+        ds[name].attrs.update(attributes(name))
+
+    now = datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0).isoformat()
+    ds.attrs.update(
+        {
+            "Conventions": CONVENTIONS,
+            "title": "Coupled surge of a tension-leg platform and its tethers",
+            "source": f"tlp_ti {__version__} ({raw.engine} engine, Taichi {'.'.join(map(str, taichi.__version__))}, arch {raw.arch})",
+            "history": f"{now} {history or 'tlp_ti.simulate'}",
+            "references": REFERENCES,
+            "comment": (
+                "Surge positive along the wave and current direction x. restoring_force = n T dy/dz(L): "
+                "positive values pull the platform towards -x. Depths are positive downwards."
+            ),
+            "solver_scheme": (
+                "leapfrog for tethers with implicit mid-step quadratic drag; top half-cell lumped with the "
+                "platform (second-order top slope); platform leapfrog with linearised-implicit Morison drag"
+            ),
+            "solver_engine": raw.engine,
+            "solver_arch": raw.arch,
+            "solver_precision": "float64" if raw.samples.dtype == np.float64 else "float32",
+            "solver_dt": _summary(packed.time_step),
+            "solver_nodes": _summary([c.solver.nodes for c in cases]),
+            "solver_cfl": _summary([c.solver.cfl for c in cases]),
+            "history_interval": packed.history_interval,
+            "duration": packed.duration,
+            "wall_seconds": raw.wall_seconds,
+        }
+    )
+    return ds
+
+
+def _snapshots_on_common_grid(raw) -> np.ndarray:
+    packed = raw.packed
+    cases, models = packed.cases, packed.models
+    max_nodes = max(c.solver.nodes for c in cases)
+    common = np.linspace(0.0, 1.0, max_nodes + 1)
+    out = np.full((len(cases), len(models), len(packed.snapshot_samples), max_nodes + 1), np.nan)
+    for case_index, case in enumerate(cases):
+        nodes = case.solver.nodes
+        own = np.linspace(0.0, 1.0, nodes + 1)
+        for model_index in range(len(models)):
+            row = case_index * len(models) + model_index
+            for slot in range(len(packed.snapshot_samples)):
+                values = raw.snapshots[row, slot, : nodes + 1]
+                out[case_index, model_index, slot] = values if nodes == max_nodes else np.interp(common, own, values)
+    return out
+
+
+def _encoding(ds: xr.Dataset) -> dict:
+    encoding = {}
+    for name, variable in ds.variables.items():
+        if variable.dtype.kind in "fiu" and variable.ndim > 0:
+            encoding[name] = {"zlib": True, "complevel": 4}
+    return encoding
+
+
+def write_netcdf(ds: xr.Dataset, path) -> Path:
+    """Write ``ds`` to ``path`` (netCDF4, compressed) through a temporary file in the same folder,
+    renamed at the end: a reader never sees a half-written file, a failure leaves none behind."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise FileNotFoundError(f"output folder {str(folder)!r} does not exist")
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    os.close(handle)
+    try:
+        ds.to_netcdf(temporary, engine="netcdf4", encoding=_encoding(ds))
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+    return path
+
+
+def open_results(path) -> xr.Dataset:
+    """Open a tlp_ti NetCDF file (loaded into memory, file closed)."""
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()

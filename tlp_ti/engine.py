@@ -1,0 +1,302 @@
+"""Batches cases onto the kernels: sizes, time steps, packing, launches, status flags.
+
+A batch has one row per (case, model), case-major. All rows share the output time grid
+``t_s = s * history_interval``; each row's time step divides that interval exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import kernels as K
+from .case import Case, check_models, check_run_settings
+from .errors import ParameterError
+
+# Points per row are padded to a multiple of this many values (one 64-byte cache line of f64) so
+# that two threads never write the same cache line.
+ROW_PADDING = 8
+# Largest sample buffer per launch (bytes); longer runs are cut into several launches.
+LAUNCH_BUFFER_BYTES = 32 * 2**20
+# Status codes (see dataset.VARIABLES["status"])
+STATUS_OK, STATUS_DIVERGED = 0, 1
+
+
+@dataclass
+class PackedBatch:
+    """Everything the kernels need, as numpy arrays; built by :func:`pack`."""
+
+    cases: tuple
+    models: tuple
+    duration: float
+    history_interval: float
+    n_samples: int
+    snapshot_samples: np.ndarray  # sample index of each snapshot
+    snapshot_slot: np.ndarray  # (n_samples,) i32, slot or -1
+    row_float: np.ndarray
+    row_int: np.ndarray
+    elements: np.ndarray
+    y: np.ndarray  # tether displacement at t = 0
+    v: np.ndarray  # tether velocity at t = 0
+    platform_state: np.ndarray  # surge, surge velocity at t = 0
+    time_step: np.ndarray = field(default=None)  # (case,)
+    steps_per_sample: np.ndarray = field(default=None)  # (case,)
+
+    @property
+    def n_rows(self) -> int:
+        return self.row_float.shape[0]
+
+    @property
+    def times(self) -> np.ndarray:
+        return np.arange(self.n_samples) * self.history_interval
+
+
+@dataclass
+class RawResult:
+    packed: PackedBatch
+    samples: np.ndarray  # (row, sample, output)
+    snapshots: np.ndarray  # (row, snapshot, point)
+    status: np.ndarray  # (row,)
+    engine: str
+    arch: str
+    wall_seconds: float
+
+
+def _row_time_step(case: Case, history_interval: float) -> tuple[float, int]:
+    steps = max(1, math.ceil(history_interval / case.target_time_step * (1 - 1e-12)))
+    return history_interval / steps, steps
+
+
+def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=0.25, snapshot_times=(), dtype=np.float64) -> PackedBatch:
+    """Validate a batch and lay it out as arrays, one row per (case, model)."""
+    cases = tuple(cases) if not isinstance(cases, Case) else (cases,)
+    if not cases:
+        raise ParameterError("cases", cases, "a non-empty list of tlp_ti.Case")
+    for index, case in enumerate(cases):
+        if not isinstance(case, Case):
+            raise ParameterError(f"cases[{index}]", case, "a tlp_ti.Case")
+    models = check_models(models)
+    duration, history_interval, snapshot_times = check_run_settings(duration, history_interval, snapshot_times)
+    n_samples = int(math.floor(duration / history_interval + 1e-9)) + 1
+    snapshot_samples = np.array([int(round(t / history_interval)) for t in snapshot_times], dtype=np.int64)
+    snapshot_samples = np.minimum(snapshot_samples, n_samples - 1)
+    snapshot_slot = np.full(n_samples, -1, dtype=np.int32)
+    for slot, sample in enumerate(snapshot_samples):
+        if snapshot_slot[sample] >= 0:
+            raise ParameterError(
+                "output.snapshot_times", list(snapshot_times), f"times at least one history interval ({history_interval:g} s) apart"
+            )
+        snapshot_slot[sample] = slot
+
+    n_rows = len(cases) * len(models)
+    max_nodes = max(case.solver.nodes for case in cases)
+    n_points = -(-(max_nodes + 1) // ROW_PADDING) * ROW_PADDING
+    max_elements = max(len(case.platform.elements) for case in cases)
+    row_float = np.zeros((n_rows, K.N_ROW_FLOAT), dtype=dtype)
+    row_int = np.zeros((n_rows, K.N_ROW_INT), dtype=np.int32)
+    elements = np.zeros((n_rows, max_elements, K.N_ELEMENT), dtype=dtype)
+    y = np.zeros((n_rows, n_points), dtype=dtype)
+    v = np.zeros((n_rows, n_points), dtype=dtype)
+    platform_state = np.zeros((n_rows, K.N_PLATFORM), dtype=dtype)
+    time_steps = np.zeros(len(cases))
+    steps_per_sample = np.zeros(len(cases), dtype=np.int64)
+
+    for case_index, case in enumerate(cases):
+        dt, steps = _row_time_step(case, history_interval)
+        time_steps[case_index] = dt
+        steps_per_sample[case_index] = steps
+        floats, element_table = _case_constants(case, dt)
+        nodes = case.solver.nodes
+        heights = np.linspace(0.0, case.tether.length, nodes + 1)
+        for model_index, model in enumerate(models):
+            row = case_index * len(models) + model_index
+            row_float[row] = floats
+            row_int[row] = (K.MODEL_CODES[model], nodes, len(case.platform.elements), steps)
+            elements[row, : len(element_table)] = element_table
+            surge = case.motion.mean_offset if model == "prescribed" else case.initial.surge
+            shape, velocity = _initial_tether(case, heights, surge)
+            y[row, : nodes + 1] = shape
+            v[row, : nodes + 1] = velocity
+            if model != "prescribed":
+                platform_state[row, K.P_SURGE] = surge
+                platform_state[row, K.P_VELOCITY] = case.initial.surge_velocity
+    return PackedBatch(
+        cases=cases,
+        models=models,
+        duration=duration,
+        history_interval=history_interval,
+        n_samples=n_samples,
+        snapshot_samples=snapshot_samples,
+        snapshot_slot=snapshot_slot,
+        row_float=row_float,
+        row_int=row_int,
+        elements=elements,
+        y=y,
+        v=v,
+        platform_state=platform_state,
+        time_step=time_steps,
+        steps_per_sample=steps_per_sample,
+    )
+
+
+def _initial_tether(case: Case, heights: np.ndarray, surge: float):
+    initial = case.initial
+    if initial.tether_displacement is None:
+        shape = surge * heights / case.tether.length
+    else:
+        shape = np.asarray(initial.tether_displacement(heights), dtype=float) * np.ones_like(heights)
+    if initial.tether_velocity is None:
+        velocity = np.zeros_like(heights)
+    else:
+        velocity = np.asarray(initial.tether_velocity(heights), dtype=float) * np.ones_like(heights)
+    for name, values in (("initial.tether_displacement", shape), ("initial.tether_velocity", velocity)):
+        if not np.all(np.isfinite(values)):
+            raise ParameterError(name, "a function", "finite at every node")
+    shape = shape.copy()
+    shape[0] = 0.0  # pinned at the anchor
+    shape[-1] = surge
+    velocity = velocity.copy()
+    velocity[0] = 0.0
+    return shape, velocity
+
+
+def _case_constants(case: Case, dt: float):
+    """The per-row constants of one case (see kernels.F_*) and its element table (kernels.E_*)."""
+    tether, sea, platform = case.tether, case.sea, case.platform
+    rho = sea.water_density
+    mass = tether.total_mass_per_length(rho)
+    drag = tether.drag_constant(rho)
+    dz = case.node_spacing
+    omega = sea.angular_frequency
+    k = sea.wave_number
+    x = np.array([e.x for e in platform.elements])
+    depth = np.array([e.depth for e in platform.elements])
+    volume = np.array([e.volume for e in platform.elements])
+    area = np.array([e.area for e in platform.elements])
+    cd = np.array([e.drag_coefficient for e in platform.elements])
+    cm = np.array([e.inertia_coefficient for e in platform.elements])
+    velocity_amplitude = omega * sea.amplitude * sea.depth_attenuation(depth)
+    wave_cos = velocity_amplitude * np.cos(k * x)
+    wave_sin = velocity_amplitude * np.sin(k * x)
+    inertia_weight = rho * cm * volume * omega
+    table = np.stack(
+        [0.5 * rho * cd * area, case.current.speed(depth, case.keel_depth), wave_cos, wave_sin], axis=1
+    )
+    floats = np.zeros(K.N_ROW_FLOAT)
+    floats[K.F_DT] = dt
+    floats[K.F_HALF_LAPLACIAN] = dt * tether.tension / (2.0 * mass * dz * dz)
+    floats[K.F_FOUR_B] = 2.0 * drag * dt / mass
+    floats[K.F_DZ] = dz
+    floats[K.F_MASS] = mass
+    floats[K.F_DRAG] = drag
+    floats[K.F_TENSION] = tether.tension
+    floats[K.F_COUNT] = tether.count
+    floats[K.F_LENGTH] = tether.length
+    floats[K.F_PLATFORM_MASS] = platform.mass + platform.added_mass(rho)
+    floats[K.F_TOP_MASS] = tether.count * mass * dz / 2.0
+    floats[K.F_TOP_DRAG] = tether.count * drag * dz / 2.0
+    floats[K.F_STRAIGHT_STIFFNESS] = tether.straight_stiffness()
+    floats[K.F_WAVE_NUMBER] = k if sea.displaced_kinematics else 0.0
+    floats[K.F_WAVE_FREQUENCY] = omega
+    floats[K.F_WAVE_RAMP] = sea.ramp_duration
+    floats[K.F_INERTIA_COS] = np.sum(inertia_weight * wave_sin)
+    floats[K.F_INERTIA_SIN] = np.sum(inertia_weight * wave_cos)
+    floats[K.F_MOTION_MEAN] = case.motion.mean_offset
+    floats[K.F_MOTION_AMPLITUDE] = case.motion.amplitude
+    floats[K.F_MOTION_FREQUENCY] = 2.0 * math.pi / case.motion.period
+    floats[K.F_MOTION_RAMP] = case.motion.ramp_duration
+    floats[K.F_DIVERGENCE_LIMIT] = 100.0 * tether.length
+    return floats, table
+
+
+def _launch_plan(packed: PackedBatch):
+    per_sample = packed.n_rows * K.N_OUTPUT * packed.row_float.itemsize
+    chunk = int(max(1, min(packed.n_samples, LAUNCH_BUFFER_BYTES // per_sample)))
+    return [(start, min(start + chunk, packed.n_samples)) for start in range(0, packed.n_samples, chunk)]
+
+
+def run_taichi(packed: PackedBatch, progress=None) -> RawResult:
+    """Advance a packed batch with the Taichi kernels."""
+    import time
+
+    import taichi as ti
+
+    from .runtime import settings
+
+    config = settings()
+    dtype = config["dtype"]
+    ti_float = ti.f64 if dtype == np.float64 else ti.f32
+    start_time = time.perf_counter()
+
+    def to_device(array, kind):
+        device = ti.ndarray(kind, array.shape)
+        device.from_numpy(np.ascontiguousarray(array, dtype=dtype if kind == ti_float else np.int32))
+        return device
+
+    row_float = to_device(packed.row_float, ti_float)
+    row_int = to_device(packed.row_int, ti.i32)
+    elements = to_device(packed.elements, ti_float)
+    y = to_device(packed.y, ti_float)
+    v = to_device(packed.v, ti_float)
+    platform_state = to_device(packed.platform_state, ti_float)
+    status = to_device(np.zeros(packed.n_rows, dtype=np.int32), ti.i32)
+    snapshot_slot = to_device(packed.snapshot_slot, ti.i32)
+    n_snapshots = max(1, len(packed.snapshot_samples))
+    snapshots = to_device(np.full((packed.n_rows, n_snapshots, packed.y.shape[1]), np.nan), ti_float)
+    plan = _launch_plan(packed)
+    chunk = max(stop - start for start, stop in plan)
+    samples_device = ti.ndarray(ti_float, (packed.n_rows, chunk, K.N_OUTPUT))
+    samples = np.full((packed.n_rows, packed.n_samples, K.N_OUTPUT), np.nan, dtype=dtype)
+
+    K.initialise(row_float, row_int, elements, y, v, platform_state)
+    for start, stop in plan:
+        samples_device.fill(np.nan)
+        K.advance(row_float, row_int, elements, y, v, platform_state, status, samples_device, snapshot_slot, snapshots, start, stop)
+        samples[:, start:stop] = samples_device.to_numpy()[:, : stop - start]
+        if progress is not None:
+            progress(stop, packed.n_samples)
+    ti.sync()
+    return RawResult(
+        packed=packed,
+        samples=samples,
+        snapshots=snapshots.to_numpy()[:, : len(packed.snapshot_samples)],
+        status=status.to_numpy(),
+        engine="taichi",
+        arch=config["arch"],
+        wall_seconds=time.perf_counter() - start_time,
+    )
+
+
+ENGINES = ("taichi", "numpy")
+
+
+def run(packed: PackedBatch, engine: str = "taichi", progress=None) -> RawResult:
+    if engine == "taichi":
+        return run_taichi(packed, progress=progress)
+    if engine == "numpy":
+        from .numpy_engine import run_numpy
+
+        return run_numpy(packed, progress=progress)
+    raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))
+
+
+def simulate(
+    cases,
+    duration: float = 270.0,
+    models=("curved", "straight"),
+    history_interval: float = 0.25,
+    snapshot_times=(),
+    engine: str = "taichi",
+    progress=None,
+):
+    """Run a batch of cases and return an ``xarray.Dataset`` (see :mod:`tlp_ti.dataset`)."""
+    from .dataset import build_dataset
+    from .runtime import settings
+
+    dtype = settings()["dtype"] if engine == "taichi" else np.float64
+    if engine not in ENGINES:
+        raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))
+    packed = pack(cases, models, duration, history_interval, snapshot_times, dtype=dtype)
+    return build_dataset(run(packed, engine=engine, progress=progress))

@@ -1,0 +1,78 @@
+"""Taichi start-up, done once per process by ``tlp_ti.init`` (never at import)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ParameterError, check_choice
+
+ARCHES = ("cpu", "cuda", "auto")
+PRECISIONS = ("float64", "float32")
+
+_settings: dict | None = None
+
+
+def init(arch: str = "cpu", precision: str = "float64", debug: bool = False, threads: int | None = None) -> dict:
+    """Start Taichi for this process. Call once, before the first simulation; calling again
+    with the same settings does nothing, with other settings restarts Taichi.
+
+    ``arch``: "cpu", "cuda", or "auto" (CUDA if a GPU answers, else CPU).
+    ``precision``: "float64" (default) or "float32".
+    ``debug``: bounds-checked kernels (slow; for tests).
+    ``threads``: CPU threads (default: all cores).
+    """
+    global _settings
+    check_choice("solver.arch", arch, ARCHES)
+    check_choice("solver.precision", precision, PRECISIONS)
+    if threads is not None and (not isinstance(threads, int) or threads < 1):
+        raise ParameterError("solver.threads", threads, "an integer >= 1")
+    requested = {"arch": arch, "precision": precision, "debug": bool(debug), "threads": threads}
+    if _settings is not None and _settings["requested"] == requested:
+        return _settings
+    import taichi as ti
+
+    from . import kernels
+
+    if _settings is not None:
+        ti.reset()
+    options = dict(
+        default_fp=ti.f64 if precision == "float64" else ti.f32,
+        # fast_math lets LLVM assume no NaN, which would silently disable divergence detection.
+        fast_math=False,
+        debug=bool(debug),
+        log_level=ti.WARN,
+    )
+    if arch == "cpu":
+        options.update(make_cpu_multithreading_loop=False)
+        if threads is not None:
+            options.update(cpu_max_num_threads=threads)
+        ti.init(arch=ti.cpu, **options)
+    else:
+        ti.init(arch=ti.cuda, **options)
+    actual = "cuda" if ti.lang.impl.current_cfg().arch == ti.cuda else "cpu"
+    if arch == "cuda" and actual != "cuda":
+        raise RuntimeError("solver.arch = 'cuda' was asked for, but Taichi found no usable CUDA device")
+    if actual == "cpu" and arch != "cpu":
+        ti.reset()
+        options.update(make_cpu_multithreading_loop=False)
+        ti.init(arch=ti.cpu, **options)
+    kernels.LaunchConfig.block_dim = 4 if actual == "cpu" else 64
+    _settings = {
+        "requested": requested,
+        "arch": actual,
+        "precision": precision,
+        "dtype": np.float64 if precision == "float64" else np.float32,
+        "debug": bool(debug),
+    }
+    return _settings
+
+
+def settings() -> dict:
+    """The active settings, starting Taichi on the CPU if nobody did yet."""
+    if _settings is None:
+        init()
+    return _settings
+
+
+def is_initialised() -> bool:
+    return _settings is not None
