@@ -9,6 +9,13 @@
 
 __version__ = "0.1.0"
 
+import os as _os  # noqa: E402
+
+# Taichi prints a banner when imported and asks the network for its latest version in ti.init;
+# neither belongs in a library's output. Users can still switch both on in their environment.
+_os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
+_os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+
 from .case import Case, InitialState, Solver, paper_case  # noqa: E402
 from .current import Current  # noqa: E402
 from .dataset import VARIABLES, open_results, write_netcdf  # noqa: E402

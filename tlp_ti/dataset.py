@@ -61,6 +61,16 @@ VARIABLES: dict[str, dict] = {
         "flag_meanings": "ok diverged",
     },
     "divergence_time": {"units": "s", "long_name": "time of the first sample found diverged (NaN: none)"},
+    # analysis
+    "surge_ratio_mean": {"units": "1", "long_name": "mean of surge / tether length Y/L"},
+    "surge_ratio_amplitude": {"units": "1", "long_name": "first-harmonic amplitude of Y/L"},
+    "top_slope_mean": {"units": "1", "long_name": "mean of the top slope dy/dz(L)"},
+    "top_slope_amplitude": {"units": "1", "long_name": "first-harmonic amplitude of the top slope dy/dz(L)"},
+    "amplification": {"units": "1", "long_name": "top slope amplitude / (Y/L) amplitude (restoring force over straight-tether value)"},
+    "phase_lead": {
+        "units": "1",
+        "long_name": "lead of the top slope (restoring force) over the surge, in periods; positive: the force peaks first",
+    },
     # per-element hull description
     "element_x": {"units": "m", "long_name": "Morison element position along the surge direction"},
     "element_depth": {"units": "m", "long_name": "Morison element centre depth below still water"},
@@ -310,6 +320,10 @@ def write_netcdf(ds: xr.Dataset, path) -> Path:
     os.close(handle)
     try:
         ds.to_netcdf(temporary, engine="netcdf4", encoding=_encoding(ds))
+        # mkstemp makes the file private; give it the permissions an ordinary new file would have.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)
         os.replace(temporary, path)
     except BaseException:
         if os.path.exists(temporary):

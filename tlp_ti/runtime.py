@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
+
 import numpy as np
 
 from .errors import ParameterError, check_choice
@@ -42,20 +45,22 @@ def init(arch: str = "cpu", precision: str = "float64", debug: bool = False, thr
         debug=bool(debug),
         log_level=ti.WARN,
     )
-    if arch == "cpu":
-        options.update(make_cpu_multithreading_loop=False)
-        if threads is not None:
-            options.update(cpu_max_num_threads=threads)
-        ti.init(arch=ti.cpu, **options)
-    else:
-        ti.init(arch=ti.cuda, **options)
-    actual = "cuda" if ti.lang.impl.current_cfg().arch == ti.cuda else "cpu"
-    if arch == "cuda" and actual != "cuda":
-        raise RuntimeError("solver.arch = 'cuda' was asked for, but Taichi found no usable CUDA device")
-    if actual == "cpu" and arch != "cpu":
-        ti.reset()
-        options.update(make_cpu_multithreading_loop=False)
-        ti.init(arch=ti.cpu, **options)
+    cpu_options = dict(options, make_cpu_multithreading_loop=False)
+    if threads is not None:
+        cpu_options.update(cpu_max_num_threads=threads)
+    # ti.init prints its arch choice on stdout; a library keeps stdout for its caller.
+    with contextlib.redirect_stdout(io.StringIO()):
+        if arch == "cpu":
+            ti.init(arch=ti.cpu, **cpu_options)
+        else:
+            ti.init(arch=ti.cuda, **options)
+        actual = "cuda" if ti.lang.impl.current_cfg().arch == ti.cuda else "cpu"
+        if arch == "cuda" and actual != "cuda":
+            raise RuntimeError("solver.arch = 'cuda' was asked for, but Taichi found no usable CUDA device")
+        if actual == "cpu" and arch != "cpu":
+            # CUDA was unavailable and Taichi fell back to the CPU with its default loop settings.
+            ti.reset()
+            ti.init(arch=ti.cpu, **cpu_options)
     kernels.LaunchConfig.block_dim = 4 if actual == "cpu" else 64
     _settings = {
         "requested": requested,
