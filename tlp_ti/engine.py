@@ -93,7 +93,9 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
     n_rows = len(cases) * len(models)
     max_nodes = max(case.solver.nodes for case in cases)
     n_points = -(-(max_nodes + 1) // ROW_PADDING) * ROW_PADDING
-    max_elements = max(len(case.platform.elements) for case in cases)
+    constants = [_case_constants(case, _row_time_step(case, history_interval)[0]) for case in cases]
+    max_elements = max(len(table) for _, table in constants)
+    max_elements += max_elements % 2  # morison() takes elements in pairs
     row_float = np.zeros((n_rows, K.N_ROW_FLOAT), dtype=dtype)
     row_int = np.zeros((n_rows, K.N_ROW_INT), dtype=np.int32)
     elements = np.zeros((n_rows, max_elements, K.N_ELEMENT), dtype=dtype)
@@ -107,13 +109,13 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         dt, steps = _row_time_step(case, history_interval)
         time_steps[case_index] = dt
         steps_per_sample[case_index] = steps
-        floats, element_table = _case_constants(case, dt)
+        floats, element_table = constants[case_index]
         nodes = case.solver.nodes
         heights = np.linspace(0.0, case.tether.length, nodes + 1)
         for model_index, model in enumerate(models):
             row = case_index * len(models) + model_index
             row_float[row] = floats
-            row_int[row] = (K.MODEL_CODES[model], nodes, len(case.platform.elements), steps)
+            row_int[row] = (K.MODEL_CODES[model], nodes, len(element_table), steps)
             elements[row, : len(element_table)] = element_table
             surge = case.motion.mean_offset if model == "prescribed" else case.initial.surge
             shape, velocity = _initial_tether(case, heights, surge)
@@ -181,8 +183,8 @@ def _case_constants(case: Case, dt: float):
     wave_cos = velocity_amplitude * np.cos(k * x)
     wave_sin = velocity_amplitude * np.sin(k * x)
     inertia_weight = rho * cm * volume * omega
-    table = np.stack(
-        [0.5 * rho * cd * area, case.current.speed(depth, case.keel_depth), wave_cos, wave_sin], axis=1
+    table = _merge_alike_elements(
+        np.stack([0.5 * rho * cd * area, case.current.speed(depth, case.keel_depth), wave_cos, wave_sin], axis=1)
     )
     floats = np.zeros(K.N_ROW_FLOAT)
     floats[K.F_DT] = dt
@@ -208,13 +210,94 @@ def _case_constants(case: Case, dt: float):
     floats[K.F_MOTION_FREQUENCY] = 2.0 * math.pi / case.motion.period
     floats[K.F_MOTION_RAMP] = case.motion.ramp_duration
     floats[K.F_DIVERGENCE_LIMIT] = 100.0 * tether.length
+    floats[K.F_TOP_STIFFNESS] = tether.count * tether.tension / dz
     return floats, table
 
 
-def _launch_plan(packed: PackedBatch):
-    per_sample = packed.n_rows * K.N_OUTPUT * packed.row_float.itemsize
-    chunk = int(max(1, min(packed.n_samples, LAUNCH_BUFFER_BYTES // per_sample)))
-    return [(start, min(start + chunk, packed.n_samples)) for start in range(0, packed.n_samples, chunk)]
+def _merge_alike_elements(table: np.ndarray) -> np.ndarray:
+    """Elements that see the same current and wave (the same x and depth: columns side by side)
+    feel the same relative velocity, so their drag constants add up into one element."""
+    kinematics, inverse = np.unique(table[:, K.E_CURRENT:], axis=0, return_inverse=True)
+    merged = np.zeros((len(kinematics), K.N_ELEMENT))
+    merged[:, K.E_CURRENT:] = kinematics
+    np.add.at(merged[:, K.E_DRAG], inverse.ravel(), table[:, K.E_DRAG])
+    return merged
+
+
+def _launch_plan(packed: PackedBatch, chunk: int):
+    """(first, stop, snapshot slot of sample stop - 1 or -1) per launch: at most ``chunk`` samples
+    each, and every snapshot sample last in its launch."""
+    boundaries = {packed.n_samples}
+    boundaries.update(int(sample) + 1 for sample in packed.snapshot_samples)
+    plan = []
+    start = 0
+    for boundary in sorted(boundaries):
+        while start < boundary:
+            stop = min(start + chunk, boundary)
+            plan.append((start, stop, int(packed.snapshot_slot[stop - 1])))
+            start = stop
+    return plan
+
+
+_buffers: dict = {}
+
+
+def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
+    """The Taichi fields the kernels work on, made once and reused by every batch that fits.
+
+    Kernels see only fields (no external arrays) and loop over the fields' fixed row capacity,
+    which lets LLVM vectorise the tether update. A field made after the first launch costs
+    ~80 ms and Taichi allows a few hundred, so a batch that does not fit replaces them all, with
+    at least twice the rows.
+    """
+    import taichi as ti
+
+    needed = {
+        "rows": packed.n_rows,
+        "points": packed.y.shape[1],
+        "elements": packed.elements.shape[1],
+        "snapshots": max(1, len(packed.snapshot_samples)),
+    }
+    current = _buffers.get("fields")
+    if current is not None and (current["generation"] != config["generation"] or current["dtype"] != ti_float):
+        current = None  # made under an earlier ti.init, or for another precision
+    if current is not None and all(current["sizes"][key] >= value for key, value in needed.items()):
+        return current
+    sizes = dict(needed)
+    if current is not None:
+        held = current["sizes"]
+        sizes = {key: max(value, held[key]) for key, value in needed.items()}
+        if held["rows"] < needed["rows"]:
+            sizes["rows"] = max(needed["rows"], 2 * held["rows"])
+        current["tree"].destroy()
+    rows = sizes["rows"]
+    chunk = int(max(16, min(4096, LAUNCH_BUFFER_BYTES // (rows * K.N_OUTPUT * 8))))
+    shapes = {
+        "row_float": (ti_float, (rows, K.N_ROW_FLOAT)),
+        "row_int": (ti.i32, (rows, K.N_ROW_INT)),
+        "elements": (ti_float, (rows, sizes["elements"], K.N_ELEMENT)),
+        "y": (ti_float, (rows, sizes["points"])),
+        "v": (ti_float, (rows, sizes["points"])),
+        "platform_state": (ti_float, (rows, K.N_PLATFORM)),
+        "status": (ti.i32, (rows,)),
+        "samples": (ti_float, (rows, chunk, K.N_OUTPUT)),
+        "snapshots": (ti_float, (rows, sizes["snapshots"], sizes["points"])),
+    }
+    builder = ti.FieldsBuilder()
+    made = {}
+    for name, (kind, shape) in shapes.items():
+        made[name] = ti.field(kind)
+        builder.dense(ti.axes(*range(len(shape))), shape).place(made[name])
+    current = dict(sizes=sizes, generation=config["generation"], dtype=ti_float, chunk=chunk, tree=builder.finalize(), **made)
+    _buffers["fields"] = current
+    return current
+
+
+def _load(field_, values: np.ndarray):
+    """Copy ``values`` into the leading corner of a field of at least its shape (rest zero)."""
+    padded = np.zeros(field_.shape, dtype=values.dtype)
+    padded[tuple(slice(0, n) for n in values.shape)] = values
+    field_.from_numpy(padded)
 
 
 def run_taichi(packed: PackedBatch, progress=None) -> RawResult:
@@ -229,40 +312,29 @@ def run_taichi(packed: PackedBatch, progress=None) -> RawResult:
     dtype = config["dtype"]
     ti_float = ti.f64 if dtype == np.float64 else ti.f32
     start_time = time.perf_counter()
+    fields = _device_buffers(packed, ti_float, config)
+    rows = packed.n_rows
+    for name in ("row_float", "elements", "y", "v", "platform_state"):
+        _load(fields[name], getattr(packed, name).astype(dtype))
+    _load(fields["row_int"], packed.row_int.astype(np.int32))
+    fields["status"].fill(0)
+    fields["snapshots"].fill(np.nan)
+    samples = np.full((rows, packed.n_samples, K.N_OUTPUT), np.nan, dtype=dtype)
+    state = [fields[name] for name in ("row_float", "row_int", "elements", "y", "v", "platform_state")]
 
-    def to_device(array, kind):
-        device = ti.ndarray(kind, array.shape)
-        device.from_numpy(np.ascontiguousarray(array, dtype=dtype if kind == ti_float else np.int32))
-        return device
-
-    row_float = to_device(packed.row_float, ti_float)
-    row_int = to_device(packed.row_int, ti.i32)
-    elements = to_device(packed.elements, ti_float)
-    y = to_device(packed.y, ti_float)
-    v = to_device(packed.v, ti_float)
-    platform_state = to_device(packed.platform_state, ti_float)
-    status = to_device(np.zeros(packed.n_rows, dtype=np.int32), ti.i32)
-    snapshot_slot = to_device(packed.snapshot_slot, ti.i32)
-    n_snapshots = max(1, len(packed.snapshot_samples))
-    snapshots = to_device(np.full((packed.n_rows, n_snapshots, packed.y.shape[1]), np.nan), ti_float)
-    plan = _launch_plan(packed)
-    chunk = max(stop - start for start, stop in plan)
-    samples_device = ti.ndarray(ti_float, (packed.n_rows, chunk, K.N_OUTPUT))
-    samples = np.full((packed.n_rows, packed.n_samples, K.N_OUTPUT), np.nan, dtype=dtype)
-
-    K.initialise(row_float, row_int, elements, y, v, platform_state)
-    for start, stop in plan:
-        samples_device.fill(np.nan)
-        K.advance(row_float, row_int, elements, y, v, platform_state, status, samples_device, snapshot_slot, snapshots, start, stop)
-        samples[:, start:stop] = samples_device.to_numpy()[:, : stop - start]
+    K.initialise(*state, rows)
+    for start, stop, slot in _launch_plan(packed, fields["chunk"]):
+        fields["samples"].fill(np.nan)
+        K.advance(*state, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot)
+        samples[:, start:stop] = fields["samples"].to_numpy()[:rows, : stop - start]
         if progress is not None:
             progress(stop, packed.n_samples)
     ti.sync()
     return RawResult(
         packed=packed,
         samples=samples,
-        snapshots=snapshots.to_numpy()[:, : len(packed.snapshot_samples)],
-        status=status.to_numpy(),
+        snapshots=fields["snapshots"].to_numpy()[:rows, : len(packed.snapshot_samples), : packed.y.shape[1]],
+        status=fields["status"].to_numpy()[:rows],
         engine="taichi",
         arch=config["arch"],
         wall_seconds=time.perf_counter() - start_time,

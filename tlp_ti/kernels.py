@@ -16,14 +16,14 @@ Scheme (per row, time level n, staggered velocities v^{n-1/2}):
 * platform: the same leapfrog; the Morison drag on the relative velocity is linearised about the
   extrapolated mid-step velocity (one Newton step, second order, unconditionally stable).
 
-Array layout (all f64 unless stated):
+Array layout (Taichi fields with a capacity at least the batch's sizes, reused between
+batches; all f64 unless stated; only rows 0..n_rows-1 are advanced):
   ``row_float[row, F_*]``, ``row_int[row, I_*]`` (i32) per-row parameters;
   ``elements[row, element, E_*]`` Morison element constants;
   ``y``, ``v`` [row, point]: tether displacement y^n and velocity v^{n-1/2}, point N = platform;
   ``platform_state[row, P_*]``: Y^n, V^{n-1/2}, V^{n-3/2};
   ``status[row]`` (i32): 0 running, 1 diverged;
-  ``samples[row, sample - first_sample, O_*]`` outputs; ``snapshots[row, slot, point]`` tether shapes;
-  ``snapshot_slot[sample]`` (i32): slot to fill at that sample, -1 for none.
+  ``samples[row, sample - first_sample, O_*]`` outputs; ``snapshots[row, slot, point]`` tether shapes.
 """
 
 
@@ -59,7 +59,8 @@ F_MOTION_AMPLITUDE = 19
 F_MOTION_FREQUENCY = 20
 F_MOTION_RAMP = 21
 F_DIVERGENCE_LIMIT = 22  # |Y| beyond this (m) counts as diverged
-N_ROW_FLOAT = 23
+F_TOP_STIFFNESS = 23  # n T / dz (N/m): the tethers' pull on the platform is F_TOP_STIFFNESS (Y - y_{N-1})
+N_ROW_FLOAT = 24
 
 # row_int columns
 I_MODEL = 0
@@ -74,6 +75,7 @@ E_CURRENT = 1  # U at the element (m/s)
 E_WAVE_COS = 2  # omega a f(d) cos(k x): wave velocity = ramp (E_WAVE_COS cos(phi) - E_WAVE_SIN sin(phi))
 E_WAVE_SIN = 3  # omega a f(d) sin(k x)
 N_ELEMENT = 4
+# Element tables hold an even number of rows (a zero row after an odd count): see morison().
 
 # platform_state columns
 P_SURGE = 0
@@ -120,43 +122,93 @@ def prescribed_surge(row_float: ti.template(), row, t):
 
 
 @ti.func
-def morison(row_float: ti.template(), elements: ti.template(), row, n_elements, t, surge, velocity):
+def wave_phase(row_float: ti.template(), row, t, surge):
+    """cos and sin of the wave phase k Y - w t at the platform's reference point."""
+    phase = row_float[row, F_WAVE_NUMBER] * surge - row_float[row, F_WAVE_FREQUENCY] * t
+    return ti.cos(phase), ti.sin(phase)
+
+
+# Largest phase increment per step advanced by the rotation series (else cos/sin are evaluated);
+# the series below is exact to 3e-17 up to here.
+ROTATION_LIMIT = 0.1
+
+
+@ti.func
+def advance_phase(row_float: ti.template(), row, cos_phase, sin_phase, t_next, surge, surge_next):
+    """cos and sin of the wave phase one step on, by rotating the current ones through the
+    increment d = k (Y^{n+1} - Y^n) - w dt. A libm sin/cos pair costs as much as a quarter of a
+    60-node tether sweep; the Taylor series of cos d and sin d costs a tenth of that."""
+    increment = row_float[row, F_WAVE_NUMBER] * (surge_next - surge) - row_float[row, F_WAVE_FREQUENCY] * row_float[row, F_DT]
+    new_cos = 0.0
+    new_sin = 0.0
+    if ti.abs(increment) < ROTATION_LIMIT:
+        d2 = increment * increment
+        cos_d = 1.0 - d2 * (1.0 / 2.0 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0))))
+        sin_d = increment * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
+        new_cos = cos_phase * cos_d - sin_phase * sin_d
+        new_sin = sin_phase * cos_d + cos_phase * sin_d
+    else:
+        new_cos, new_sin = wave_phase(row_float, row, t_next, surge_next)
+    return new_cos, new_sin
+
+
+@ti.func
+def morison(row_float: ti.template(), elements: ti.template(), row, n_elements, t, cos_phase, sin_phase, velocity):
     """Wave inertia and platform drag at time t, with the drag's derivative in the platform velocity.
 
-    Returns (inertia force, drag force, d drag / d velocity)."""
+    ``cos_phase``, ``sin_phase``: of the wave phase k Y - w t. Returns
+    (inertia force, drag force, d drag / d velocity)."""
     wave_ramp = ramp(t, row_float[row, F_WAVE_RAMP])
-    phase = row_float[row, F_WAVE_NUMBER] * surge - row_float[row, F_WAVE_FREQUENCY] * t
-    cos_phase = wave_ramp * ti.cos(phase)
-    sin_phase = wave_ramp * ti.sin(phase)
+    cos_phase *= wave_ramp
+    sin_phase *= wave_ramp
     inertia = row_float[row, F_INERTIA_COS] * cos_phase + row_float[row, F_INERTIA_SIN] * sin_phase
-    drag = 0.0
-    drag_slope = 0.0
-    for e in range(n_elements):
-        relative = (
+    # Two partial sums per quantity (elements come in pairs, zero-padded): the per-step platform
+    # update is a chain of dependent operations, and one running sum would make it longer.
+    drag_even = 0.0
+    drag_odd = 0.0
+    slope_even = 0.0
+    slope_odd = 0.0
+    for pair in range((n_elements + 1) // 2):
+        e = 2 * pair
+        relative_even = (
             elements[row, e, E_CURRENT]
             + elements[row, e, E_WAVE_COS] * cos_phase
             - elements[row, e, E_WAVE_SIN] * sin_phase
             - velocity
         )
-        magnitude = elements[row, e, E_DRAG] * ti.abs(relative)
-        drag += magnitude * relative
-        drag_slope -= 2.0 * magnitude
+        relative_odd = (
+            elements[row, e + 1, E_CURRENT]
+            + elements[row, e + 1, E_WAVE_COS] * cos_phase
+            - elements[row, e + 1, E_WAVE_SIN] * sin_phase
+            - velocity
+        )
+        magnitude_even = elements[row, e, E_DRAG] * ti.abs(relative_even)
+        magnitude_odd = elements[row, e + 1, E_DRAG] * ti.abs(relative_odd)
+        drag_even += magnitude_even * relative_even
+        drag_odd += magnitude_odd * relative_odd
+        slope_even -= 2.0 * magnitude_even
+        slope_odd -= 2.0 * magnitude_odd
+    drag = drag_even + drag_odd
+    drag_slope = slope_even + slope_odd
     return inertia, drag, drag_slope
 
 
 @ti.kernel
 def initialise(
-    row_float: ti.types.ndarray(),
-    row_int: ti.types.ndarray(),
-    elements: ti.types.ndarray(),
-    y: ti.types.ndarray(),
-    v: ti.types.ndarray(),
-    platform_state: ti.types.ndarray(),
+    row_float: ti.template(),
+    row_int: ti.template(),
+    elements: ti.template(),
+    y: ti.template(),
+    v: ti.template(),
+    platform_state: ti.template(),
+    n_rows: ti.i32,
 ):
     """Turn the state at t = 0 (y, v and Y, Y' synchronous) into the staggered start
     v^{-1/2} = v^0 - dt/2 a^0 (V^{-3/2} likewise), so that the scheme starts at second order."""
     ti.loop_config(block_dim=LaunchConfig.block_dim)
-    for row in range(y.shape[0]):
+    for row in range(row_float.shape[0]):
+        if row >= n_rows:
+            continue
         model = row_int[row, I_MODEL]
         nodes = row_int[row, I_NODES]
         dt = row_float[row, F_DT]
@@ -180,8 +232,9 @@ def initialise(
         if model != PRESCRIBED:
             surge = platform_state[row, P_SURGE]
             velocity = platform_state[row, P_VELOCITY]
+            cos_phase, sin_phase = wave_phase(row_float, row, 0.0, surge)
             inertia, platform_drag, unused_slope = morison(
-                row_float, elements, row, row_int[row, I_ELEMENTS], 0.0, surge, velocity
+                row_float, elements, row, row_int[row, I_ELEMENTS], 0.0, cos_phase, sin_phase, velocity
             )
             force = inertia + platform_drag
             dynamic_mass = row_float[row, F_PLATFORM_MASS]
@@ -196,29 +249,95 @@ def initialise(
             platform_state[row, P_PREVIOUS_VELOCITY] = velocity - 1.5 * dt * acceleration
 
 
+@ti.func
+def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
+    """One leapfrog step of the tether's interior nodes: y^n -> y^{n+1}, v^{n-1/2} -> v^{n+1/2}.
+
+    Two passes (velocities from the old shape, then the shape) rather than one sweep with the
+    old neighbours kept in registers: the passes have no loop-carried dependence, so LLVM
+    vectorises them (1.5x on the CPU). Returns y^n_{N-1} and, when ``diagnostics`` (a
+    compile-time switch, on only in recording steps), the sums of squared mid-step velocities and
+    of squared segment stretches; it then also stores the shape in snapshot ``slot`` (if >= 0)."""
+    kinetic = 0.0
+    potential = 0.0
+    if ti.static(diagnostics):
+        for j in range(1, nodes + 1):
+            stretch = y[row, j] - y[row, j - 1]
+            potential += stretch * stretch
+        if slot >= 0:
+            for j in range(1, nodes):
+                snapshots[row, slot, j] = y[row, j]
+    for j in range(1, nodes):
+        old_velocity = v[row, j]
+        rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1])
+        mid_velocity = 2.0 * rhs / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(rhs)))
+        v[row, j] = 2.0 * mid_velocity - old_velocity
+        if ti.static(diagnostics):
+            kinetic += mid_velocity * mid_velocity
+    below_top = y[row, nodes - 1]
+    for j in range(1, nodes):
+        y[row, j] = y[row, j] + dt * v[row, j]  # not +=: on a field that is an atomic add
+    return below_top, kinetic, potential
+
+
+@ti.func
+def platform_step(row_float: ti.template(), elements: ti.template(), row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass):
+    """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force at n)."""
+    dt = row_float[row, F_DT]
+    new_surge = 0.0
+    new_velocity = 0.0
+    mid_velocity = 0.0
+    hydrodynamic_force = ti.math.nan
+    if model == PRESCRIBED:
+        new_surge = prescribed_surge(row_float, row, t + dt)
+        new_velocity = (new_surge - surge) / dt
+        mid_velocity = 0.5 * (new_velocity + velocity_half)
+    else:
+        guess = 1.5 * velocity_half - 0.5 * velocity_previous
+        inertia, platform_drag, drag_slope = morison(row_float, elements, row, n_elements, t, cos_phase, sin_phase, guess)
+        known = inertia + platform_drag - drag_slope * guess
+        implicit = 2.0 * dynamic_mass / dt - drag_slope
+        if model == CURVED:
+            known -= row_float[row, F_TOP_STIFFNESS] * (surge - below_top)
+            top = row_float[row, F_TOP_DRAG] * ti.abs(guess)
+            known += top * guess  # -(top |g| g) + (2 top |g|) g: the top half-cell's drag, linearised
+            implicit += 2.0 * top
+        else:
+            known -= row_float[row, F_STRAIGHT_STIFFNESS] * surge
+        mid_velocity = (2.0 * dynamic_mass / dt * velocity_half + known) / implicit
+        new_velocity = 2.0 * mid_velocity - velocity_half
+        new_surge = surge + dt * new_velocity
+        hydrodynamic_force = inertia + platform_drag + drag_slope * (mid_velocity - guess)
+    return new_surge, new_velocity, mid_velocity, hydrodynamic_force
+
+
 @ti.kernel
 def advance(
-    row_float: ti.types.ndarray(),
-    row_int: ti.types.ndarray(),
-    elements: ti.types.ndarray(),
-    y: ti.types.ndarray(),
-    v: ti.types.ndarray(),
-    platform_state: ti.types.ndarray(),
-    status: ti.types.ndarray(),
-    samples: ti.types.ndarray(),
-    snapshot_slot: ti.types.ndarray(),
-    snapshots: ti.types.ndarray(),
+    row_float: ti.template(),
+    row_int: ti.template(),
+    elements: ti.template(),
+    y: ti.template(),
+    v: ti.template(),
+    platform_state: ti.template(),
+    status: ti.template(),
+    samples: ti.template(),
+    snapshots: ti.template(),
+    n_rows: ti.i32,
     first_sample: ti.i32,
     stop_sample: ti.i32,
+    last_snapshot_slot: ti.i32,
 ):
-    """Advance every row from sample ``first_sample`` to just past ``stop_sample - 1``.
+    """Advance rows 0..n_rows-1 from sample ``first_sample`` to just past ``stop_sample - 1``,
+    storing the tether shapes of the last sample in snapshot ``last_snapshot_slot`` (-1: none).
 
     Sample s is recorded during the step that starts at t = s k dt (k steps per sample), because
     the top slope at time n needs the platform acceleration, known only once that step is taken.
     """
     ti.loop_config(block_dim=LaunchConfig.block_dim)
-    for row in range(y.shape[0]):
-        if status[row] == 0:
+    # The loop runs over the fields' fixed capacity: with a compile-time bound LLVM knows the
+    # rows of y and v never overlap, and vectorises the tether passes.
+    for row in range(row_float.shape[0]):
+        if row < n_rows and status[row] == 0:
             model = row_int[row, I_MODEL]
             nodes = row_int[row, I_NODES]
             n_elements = row_int[row, I_ELEMENTS]
@@ -234,7 +353,6 @@ def advance(
             length = row_float[row, F_LENGTH]
             platform_mass = row_float[row, F_PLATFORM_MASS]
             top_mass = row_float[row, F_TOP_MASS]
-            top_drag = row_float[row, F_TOP_DRAG]
             stiffness = row_float[row, F_STRAIGHT_STIFFNESS]
             divergence_limit = row_float[row, F_DIVERGENCE_LIMIT]
             dynamic_mass = platform_mass
@@ -243,102 +361,79 @@ def advance(
             surge = platform_state[row, P_SURGE]
             velocity_half = platform_state[row, P_VELOCITY]
             velocity_previous = platform_state[row, P_PREVIOUS_VELOCITY]
+            # The wave phase of the next step, evaluated here and then carried by rotation.
+            next_step = 0
+            if first_sample > 0:
+                next_step = (first_sample - 1) * steps_per_sample + 1
+            cos_phase, sin_phase = wave_phase(row_float, row, next_step * dt, surge)
             for sample in range(first_sample, stop_sample):
-                steps = steps_per_sample
-                first_step = (sample - 1) * steps_per_sample + 1
+                # Plain steps: the k - 1 steps between two recorded samples (none before sample 0).
+                first_plain = (sample - 1) * steps_per_sample + 1
+                plain_steps = steps_per_sample - 1
                 if sample == 0:
-                    steps = 1
-                    first_step = 0
-                diverged = False
-                for step_in_block in range(steps):
-                    n = first_step + step_in_block
-                    t = n * dt
-                    recording = step_in_block == steps - 1
-                    slot = -1
-                    if recording:
-                        slot = snapshot_slot[sample]
-                    # -- tether: leapfrog with implicit mid-step drag, in place, one sweep --
+                    plain_steps = 0
+                for step_in_block in range(plain_steps):
+                    t = (first_plain + step_in_block) * dt
                     below_top = 0.0
-                    kinetic = 0.0
-                    potential = 0.0
                     if model != STRAIGHT:
-                        left = 0.0
-                        centre = y[row, 1]
-                        for j in range(1, nodes):
-                            right = y[row, j + 1]
-                            old_velocity = v[row, j]
-                            rhs = old_velocity + half_laplacian * (left - 2.0 * centre + right)
-                            mid_velocity = 2.0 * rhs / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(rhs)))
-                            new_velocity = 2.0 * mid_velocity - old_velocity
-                            v[row, j] = new_velocity
-                            y[row, j] = centre + dt * new_velocity
-                            kinetic += mid_velocity * mid_velocity
-                            potential += (centre - left) * (centre - left)
-                            if slot >= 0:
-                                snapshots[row, slot, j] = centre
-                            left = centre
-                            centre = right
-                        below_top = left
-                        potential += (surge - below_top) * (surge - below_top)
-                    # -- platform --
-                    new_surge = 0.0
-                    new_velocity = 0.0
-                    mid_velocity = 0.0
-                    hydrodynamic_force = ti.math.nan
-                    if model == PRESCRIBED:
-                        new_surge = prescribed_surge(row_float, row, t + dt)
-                        new_velocity = (new_surge - surge) / dt
-                        mid_velocity = 0.5 * (new_velocity + velocity_half)
-                    else:
-                        guess = 1.5 * velocity_half - 0.5 * velocity_previous
-                        inertia, platform_drag, drag_slope = morison(
-                            row_float, elements, row, n_elements, t, surge, guess
+                        below_top, unused_kinetic, unused_potential = tether_sweep(
+                            y, v, snapshots, row, nodes, half_laplacian, four_b, dt, -1, False
                         )
-                        known = inertia + platform_drag - drag_slope * guess
-                        implicit = 2.0 * dynamic_mass / dt - drag_slope
-                        if model == CURVED:
-                            known -= count * tension * (surge - below_top) / dz
-                            top = top_drag * ti.abs(guess)
-                            known += top * guess  # -(top |g| g) + (2 top |g|) g, linearised top-cell drag
-                            implicit += 2.0 * top
-                        else:
-                            known -= stiffness * surge
-                        mid_velocity = (2.0 * dynamic_mass / dt * velocity_half + known) / implicit
-                        new_velocity = 2.0 * mid_velocity - velocity_half
-                        new_surge = surge + dt * new_velocity
-                        hydrodynamic_force = inertia + platform_drag + drag_slope * (mid_velocity - guess)
-                    acceleration = (new_velocity - velocity_half) / dt
-                    if recording:
-                        slope = surge / length
-                        energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge
-                        if model != STRAIGHT:
-                            slope = (surge - below_top) / dz + 0.5 * dz / tension * (
-                                mass * acceleration + drag * ti.abs(mid_velocity) * mid_velocity
-                            )
-                            energy = 0.5 * top_mass * mid_velocity * mid_velocity + count * (
-                                0.5 * mass * dz * kinetic + 0.5 * tension / dz * potential
-                            )
-                            if model == CURVED:
-                                energy += 0.5 * platform_mass * mid_velocity * mid_velocity
-                        if slot >= 0:
-                            snapshots[row, slot, 0] = 0.0
-                            snapshots[row, slot, nodes] = surge
-                            if model == STRAIGHT:
-                                for j in range(1, nodes):
-                                    snapshots[row, slot, j] = surge * j / nodes
-                        out = sample - first_sample
-                        if ti.abs(surge) < divergence_limit and ti.abs(slope) < SLOPE_DIVERGENCE_LIMIT:
-                            samples[row, out, O_SURGE] = surge
-                            samples[row, out, O_TOP_SLOPE] = slope
-                            samples[row, out, O_HYDRODYNAMIC_FORCE] = hydrodynamic_force
-                            samples[row, out, O_ENERGY] = energy
-                            samples[row, out, O_SURGE_VELOCITY] = mid_velocity
-                        else:
-                            diverged = True
+                    new_surge, new_velocity, unused_mid, unused_force = platform_step(
+                        row_float, elements, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
+                    )
+                    cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
                     velocity_previous = velocity_half
                     velocity_half = new_velocity
                     surge = new_surge
                     y[row, nodes] = surge
+                # The recording step, starting at t = sample * k * dt, with the wave phase evaluated anew.
+                t = sample * steps_per_sample * dt
+                cos_phase, sin_phase = wave_phase(row_float, row, t, surge)
+                slot = -1
+                if sample == stop_sample - 1:
+                    slot = last_snapshot_slot
+                below_top = 0.0
+                kinetic = 0.0
+                potential = 0.0
+                if model != STRAIGHT:
+                    below_top, kinetic, potential = tether_sweep(
+                        y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, True
+                    )
+                new_surge, new_velocity, mid_velocity, hydrodynamic_force = platform_step(
+                    row_float, elements, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
+                )
+                cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
+                acceleration = (new_velocity - velocity_half) / dt
+                slope = surge / length
+                energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge
+                if model != STRAIGHT:
+                    slope = (surge - below_top) / dz + 0.5 * dz / tension * (
+                        mass * acceleration + drag * ti.abs(mid_velocity) * mid_velocity
+                    )
+                    energy = 0.5 * top_mass * mid_velocity * mid_velocity + count * (
+                        0.5 * mass * dz * kinetic + 0.5 * tension / dz * potential
+                    )
+                    if model == CURVED:
+                        energy += 0.5 * platform_mass * mid_velocity * mid_velocity
+                if slot >= 0:
+                    snapshots[row, slot, 0] = 0.0
+                    snapshots[row, slot, nodes] = surge
+                    if model == STRAIGHT:
+                        for j in range(1, nodes):
+                            snapshots[row, slot, j] = surge * j / nodes
+                out = sample - first_sample
+                diverged = not (ti.abs(surge) < divergence_limit and ti.abs(slope) < SLOPE_DIVERGENCE_LIMIT)
+                if not diverged:
+                    samples[row, out, O_SURGE] = surge
+                    samples[row, out, O_TOP_SLOPE] = slope
+                    samples[row, out, O_HYDRODYNAMIC_FORCE] = hydrodynamic_force
+                    samples[row, out, O_ENERGY] = energy
+                    samples[row, out, O_SURGE_VELOCITY] = mid_velocity
+                velocity_previous = velocity_half
+                velocity_half = new_velocity
+                surge = new_surge
+                y[row, nodes] = surge
                 if diverged:
                     status[row] = 1
                     break

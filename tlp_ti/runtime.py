@@ -62,7 +62,9 @@ def init(arch: str = "cpu", precision: str = "float64", debug: bool = False, thr
             ti.reset()
             ti.init(arch=ti.cpu, **cpu_options)
     kernels.LaunchConfig.block_dim = 4 if actual == "cpu" else 64
+    generation = 1 if _settings is None else _settings["generation"] + 1
     _settings = {
+        "generation": generation,  # fields made under an earlier ti.init are gone
         "requested": requested,
         "arch": actual,
         "precision": precision,
