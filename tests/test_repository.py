@@ -53,3 +53,14 @@ def test_paper_study_script_runs_small(tmp_path):
 
 def _environment():
     return dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
+
+
+def test_readme_python_example_runs(tmp_path, monkeypatch):
+    text = (REPOSITORY / "README.md").read_text()
+    example = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    monkeypatch.chdir(tmp_path)
+    namespace = {}
+    exec(compile(example, "README.md", "exec"), namespace)
+    ds = namespace["ds"]
+    assert ds.sizes["case"] == 3 and (tmp_path / "tension_sweep.nc").exists()
+    assert ds.tether_tension.values.tolist() == [1e7, 1.5e7, 2e7]

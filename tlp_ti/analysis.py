@@ -35,26 +35,44 @@ def phase_lead(phase_signal, phase_reference):
     return -((-lead + 0.5) % 1.0 - 0.5)
 
 
-def harmonic_response(ds: xr.Dataset, period, window: tuple[float, float] | None = None) -> xr.Dataset:
+def _case_windows(ds: xr.Dataset, periods: np.ndarray, window, last_periods):
+    """(start, stop) per case: ``window`` for all, or the last ``last_periods`` periods of each
+    case, or by default the last third of the run."""
+    end = float(ds["time"].values[-1])
+    if window is not None and last_periods is not None:
+        raise ValueError("give window or last_periods, not both")
+    if last_periods is not None:
+        return [(max(0.0, end - last_periods * p), end) for p in periods]
+    if window is None:
+        window = (end * 2.0 / 3.0, end)
+    start, stop = float(window[0]), float(window[1])
+    if not 0.0 <= start < stop:
+        raise ValueError(f"analysis window must satisfy 0 <= start < stop, got {window!r}")
+    return [(start, stop)] * len(periods)
+
+
+def harmonic_response(ds: xr.Dataset, period, window=None, last_periods: float | None = None) -> xr.Dataset:
     """Harmonic fit at ``period`` (s; a number or a per-case DataArray) of ``surge / L`` and of
-    ``top_slope`` over ``window`` (start, stop) in s, by default the last third of the run.
+    ``top_slope`` over the steady-state window: ``window`` (start, stop) in s for every case, or
+    the last ``last_periods`` periods of each case; by default the last third of the run.
 
     Returns per (case, model): ``surge_ratio_mean``, ``surge_ratio_amplitude``, ``top_slope_mean``,
-    ``top_slope_amplitude``, ``amplification`` (slope amplitude / (Y/L) amplitude) and
-    ``phase_lead`` (periods) of the slope, hence of the restoring force, over the surge.
+    ``top_slope_amplitude``, ``amplification`` (slope amplitude / (Y/L) amplitude: the restoring
+    force over its straight-tether value) and ``phase_lead`` (periods) of the slope, hence of the
+    restoring force, over the surge; ``window_start`` and ``window_stop`` per case.
     """
-    time = ds["time"].values
-    if window is None:
-        window = (time[-1] * 2.0 / 3.0, time[-1])
-    selected = ds.sel(time=slice(*window))
-    t = selected["time"].values
     periods = xr.DataArray(period).broadcast_like(ds["case"]).values.astype(float)
-    ratio = (selected["surge"] / ds["tether_length"]).transpose("case", "model", "time").values
-    slope = selected["top_slope"].transpose("case", "model", "time").values
-    out = {name: np.full(ratio.shape[:2], np.nan) for name in ("rm", "ra", "rp", "sm", "sa", "sp")}
-    for index, p in enumerate(periods):
-        out["rm"][index], out["ra"][index], out["rp"][index] = harmonic_fit(t, ratio[index], 1.0 / p)
-        out["sm"][index], out["sa"][index], out["sp"][index] = harmonic_fit(t, slope[index], 1.0 / p)
+    windows = _case_windows(ds, periods, window, last_periods)
+    ratio_all = (ds["surge"] / ds["tether_length"]).transpose("case", "model", "time")
+    slope_all = ds["top_slope"].transpose("case", "model", "time")
+    shape = (ds.sizes["case"], ds.sizes["model"])
+    out = {name: np.full(shape, np.nan) for name in ("rm", "ra", "rp", "sm", "sa", "sp")}
+    for index, (p, (start, stop)) in enumerate(zip(periods, windows)):
+        ratio = ratio_all.isel(case=index).sel(time=slice(start, stop))
+        slope = slope_all.isel(case=index).sel(time=slice(start, stop))
+        t = ratio["time"].values
+        out["rm"][index], out["ra"][index], out["rp"][index] = harmonic_fit(t, ratio.values, 1.0 / p)
+        out["sm"][index], out["sa"][index], out["sp"][index] = harmonic_fit(t, slope.values, 1.0 / p)
     dims = ("case", "model")
     result = xr.Dataset(
         {
@@ -64,10 +82,71 @@ def harmonic_response(ds: xr.Dataset, period, window: tuple[float, float] | None
             "top_slope_amplitude": (dims, out["sa"]),
             "amplification": (dims, out["sa"] / out["ra"]),
             "phase_lead": (dims, phase_lead(out["sp"], out["rp"])),
+            "window_start": ("case", np.array([w[0] for w in windows])),
+            "window_stop": ("case", np.array([w[1] for w in windows])),
         },
         coords={"case": ds["case"], "model": ds["model"]},
     )
-    for name in result.data_vars:
+    return _with_attributes(result)
+
+
+def _with_attributes(result: xr.Dataset) -> xr.Dataset:
+    for name in result.variables:
         result[name].attrs.update(attributes(name))
-    result.attrs["analysis_window"] = np.array(window, dtype=float)
     return result
+
+
+def steady_state_summary(ds: xr.Dataset, period, window=None) -> xr.Dataset:
+    """The paper's comparisons, curved against straight, over the steady-state window
+    (default: the last third of the run).
+
+    Adds to :func:`harmonic_response`: per (case, model) ``surge_max`` over the whole run,
+    ``steady_surge_max`` and ``steady_surge_mean`` over the window, ``overshoot`` (their ratio,
+    surge_max / steady_surge_max) and ``restoring_force_amplitude``; per case, where both
+    models ran, ``straight_over_curved_mean_surge``, ``straight_over_curved_steady_max_surge``
+    and ``straight_over_curved_surge_amplitude``.
+    """
+    result = harmonic_response(ds, period, window=window)
+    surge = ds["surge"]
+    steady_max = np.full((ds.sizes["case"], ds.sizes["model"]), np.nan)
+    steady_mean = np.full_like(steady_max, np.nan)
+    for index in range(ds.sizes["case"]):
+        steady = surge.isel(case=index).sel(
+            time=slice(float(result.window_start[index]), float(result.window_stop[index]))
+        )
+        steady_max[index] = steady.max("time").values
+        steady_mean[index] = steady.mean("time").values
+    dims = ("case", "model")
+    result["surge_max"] = (dims, surge.max("time").transpose("case", "model").values)
+    result["steady_surge_max"] = (dims, steady_max)
+    result["steady_surge_mean"] = (dims, steady_mean)
+    result["overshoot"] = result["surge_max"] / result["steady_surge_max"]
+    result["restoring_force_amplitude"] = ds["tether_count"] * ds["tether_tension"] * result["top_slope_amplitude"]
+    models = list(ds["model"].values)
+    if "curved" in models and "straight" in models:
+        for name, source in (
+            ("straight_over_curved_mean_surge", "steady_surge_mean"),
+            ("straight_over_curved_steady_max_surge", "steady_surge_max"),
+            ("straight_over_curved_surge_amplitude", "surge_ratio_amplitude"),
+        ):
+            result[name] = result[source].sel(model="straight", drop=True) / result[source].sel(model="curved", drop=True)
+    return _with_attributes(result)
+
+
+def frequency_response(ds: xr.Dataset, last_periods: float = 2.0) -> xr.Dataset:
+    """Amplification and phase lead against the period of a ``prescribed``-model batch whose
+    cases differ in ``motion.period``: the same fit at each case's own period over its last
+    ``last_periods`` periods, with ``period`` as the dimension."""
+    if "prescribed" not in list(ds["model"].values):
+        raise ValueError("frequency_response needs a run of the 'prescribed' model")
+    prescribed = ds.sel(model=["prescribed"])
+    response = harmonic_response(prescribed, prescribed["motion_period"], last_periods=last_periods)
+    response = response.sel(model="prescribed", drop=True)
+    response = response.assign_coords(period=("case", ds["motion_period"].values)).swap_dims(case="period")
+    response = response.drop_vars("case").sortby("period")
+    response["restoring_force_amplitude"] = (
+        ("period",),
+        (ds["tether_count"] * ds["tether_tension"]).values[np.argsort(ds["motion_period"].values)]
+        * response["top_slope_amplitude"].values,
+    )
+    return _with_attributes(response)

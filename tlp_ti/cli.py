@@ -47,66 +47,50 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tlp-ti", description="Coupled tether/platform surge of tension-leg platforms.")
     parser.add_argument("--version", action="version", version=f"tlp_ti {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
-    paper = commands.add_parser("paper", help="run the case of Simiu & Carasso (1985) and write DIR/paper_1985.nc")
+    paper = commands.add_parser(
+        "paper",
+        help="reproduce Simiu & Carasso (1985): NetCDF files, figures and the table of findings in DIR",
+    )
     paper.add_argument("-o", "--output", default="paper_out", help="output folder (created if missing)")
-    paper.add_argument("--duration", type=float, default=270.0, help="simulated time in s (paper: 270)")
-    paper.add_argument("--history-interval", type=float, default=0.25, help="output sampling interval in s")
+    paper.add_argument("--duration", type=float, help="simulated time in s (paper: 270), = --set output.duration=")
+    paper.add_argument("--history-interval", type=float, help="output sampling interval in s (0.25)")
     paper.add_argument(
         "--set",
         action="append",
         metavar="KEY=VALUE",
-        help="override a parameter by dotted name, e.g. --set tether.tension=2e7 (repeatable)",
+        help="override a parameter by dotted name, e.g. --set tether.tension=2e7 or "
+        "--set output.analysis_window=[180,270] (sections tether, platform, sea, current, motion, solver, output; repeatable)",
     )
     paper.add_argument("--arch", default="cpu", help="cpu, cuda or auto")
     return parser
 
 
 def run_paper(args) -> int:
-    from .analysis import harmonic_response
-    from .case import check_run_settings, paper_case
-    from .dataset import write_netcdf
-    from .engine import simulate
+    from .case import paper_case
+    from .paper import PaperOutput, format_findings, run_paper_study, split_overrides
     from .runtime import ARCHES, init
 
-    overrides = parse_overrides(args.set)
-    case = paper_case().with_values(overrides)
-    check_run_settings(args.duration, args.history_interval, ())
+    case_values, output_values = split_overrides(parse_overrides(args.set))
+    if args.duration is not None:
+        output_values["duration"] = args.duration
+    if args.history_interval is not None:
+        output_values["history_interval"] = args.history_interval
+    case = paper_case().with_values(case_values)
+    output = PaperOutput(**output_values)
     if args.arch not in ARCHES:
         raise ParameterError("--arch", args.arch, "one of " + ", ".join(ARCHES))
-    output = Path(args.output)
     init(arch=args.arch)
-    ds = simulate([case], duration=args.duration, history_interval=args.history_interval, snapshot_times=_snapshot_times(case, args.duration, args.history_interval))
-    output.mkdir(parents=True, exist_ok=True)
     command = "tlp-ti " + " ".join(sys.argv[1:]) if sys.argv[1:] else "tlp-ti paper"
-    ds.attrs["history"] = ds.attrs["history"].replace("tlp_ti.simulate", command)
-    path = write_netcdf(ds, output / "paper_1985.nc")
-    period = case.sea.wave_period
-    window = (max(0.0, args.duration - 4 * period), args.duration)
-    response = harmonic_response(ds, period, window=window)
-    curved = response.sel(case=0, model="curved")
-    straight = response.sel(case=0, model="straight")
-    print(f"wrote {path}")
-    print(f"harmonic fit over t = {window[0]:g}-{window[1]:g} s at the wave period {period:g} s:")
-    print(f"  amplification of the restoring force (curved slope / (Y/L)): {float(curved.amplification):.2f}")
-    print(f"  phase lead of the restoring force over the surge: {float(curved.phase_lead):+.3f} periods")
-    length = case.tether.length
+    study = run_paper_study(args.output, case=case, output=output, history=command)
+    for path in study.paths.values():
+        print(f"wrote {path}")
+    window = study.summary.isel(case=0)
     print(
-        f"  mean surge: curved {float(curved.surge_ratio_mean) * length:.2f} m, "
-        f"straight {float(straight.surge_ratio_mean) * length:.2f} m"
+        f"\nSimiu & Carasso (1985), {output.duration:g} s, steady state "
+        f"{float(window.window_start):g}-{float(window.window_stop):g} s:\n"
     )
-    print(
-        f"  surge amplitude: curved {float(curved.surge_ratio_amplitude) * length:.2f} m, "
-        f"straight {float(straight.surge_ratio_amplitude) * length:.2f} m"
-    )
+    print(format_findings(study.findings))
     return 0
-
-
-def _snapshot_times(case, duration, interval):
-    """Eight tether shapes over the last wave period."""
-    period = case.sea.wave_period
-    start = max(0.0, duration - period)
-    times = sorted({round((start + i * period / 8) / interval) * interval for i in range(8)})
-    return [t for t in times if t <= duration]
 
 
 def main(argv=None) -> int:

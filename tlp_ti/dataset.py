@@ -7,6 +7,7 @@ named ``section_parameter`` after their dotted names (``tether.tension`` -> ``te
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import os
 import tempfile
@@ -71,6 +72,17 @@ VARIABLES: dict[str, dict] = {
         "units": "1",
         "long_name": "lead of the top slope (restoring force) over the surge, in periods; positive: the force peaks first",
     },
+    "window_start": {"units": "s", "long_name": "start of the steady-state analysis window"},
+    "window_stop": {"units": "s", "long_name": "end of the steady-state analysis window"},
+    "surge_max": {"units": "m", "long_name": "largest surge over the whole run"},
+    "steady_surge_max": {"units": "m", "long_name": "largest surge in the steady-state window"},
+    "steady_surge_mean": {"units": "m", "long_name": "mean surge in the steady-state window"},
+    "overshoot": {"units": "1", "long_name": "largest surge over the run / largest steady-state surge"},
+    "restoring_force_amplitude": {"units": "N", "long_name": "first-harmonic amplitude of the restoring force n T dy/dz(L)"},
+    "straight_over_curved_mean_surge": {"units": "1", "long_name": "steady mean surge, straight model / curved model"},
+    "straight_over_curved_steady_max_surge": {"units": "1", "long_name": "steady maximum surge, straight model / curved model"},
+    "straight_over_curved_surge_amplitude": {"units": "1", "long_name": "first-harmonic surge amplitude, straight model / curved model"},
+    "period": {"units": "s", "long_name": "period of the prescribed platform motion"},
     # per-element hull description
     "element_x": {"units": "m", "long_name": "Morison element position along the surge direction"},
     "element_depth": {"units": "m", "long_name": "Morison element centre depth below still water"},
@@ -309,9 +321,10 @@ def _encoding(ds: xr.Dataset) -> dict:
     return encoding
 
 
-def write_netcdf(ds: xr.Dataset, path) -> Path:
-    """Write ``ds`` to ``path`` (netCDF4, compressed) through a temporary file in the same folder,
-    renamed at the end: a reader never sees a half-written file, a failure leaves none behind."""
+@contextlib.contextmanager
+def atomic_output(path):
+    """Yield a temporary path in ``path``'s folder; rename it to ``path`` if the block succeeds,
+    remove it if not. A reader never sees a half-written file; a failure leaves none behind."""
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
@@ -319,7 +332,7 @@ def write_netcdf(ds: xr.Dataset, path) -> Path:
     handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     os.close(handle)
     try:
-        ds.to_netcdf(temporary, engine="netcdf4", encoding=_encoding(ds))
+        yield temporary
         # mkstemp makes the file private; give it the permissions an ordinary new file would have.
         umask = os.umask(0)
         os.umask(umask)
@@ -329,6 +342,13 @@ def write_netcdf(ds: xr.Dataset, path) -> Path:
         if os.path.exists(temporary):
             os.unlink(temporary)
         raise
+
+
+def write_netcdf(ds: xr.Dataset, path) -> Path:
+    """Write ``ds`` to ``path`` (netCDF4, compressed) through a temporary file renamed at the end."""
+    path = Path(path)
+    with atomic_output(path) as temporary:
+        ds.to_netcdf(temporary, engine="netcdf4", encoding=_encoding(ds))
     return path
 
 

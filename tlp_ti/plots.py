@@ -1,0 +1,124 @@
+"""Figures only: each function reads Datasets and writes one PNG (matplotlib, no display needed)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+CURVED_COLOUR = "tab:blue"
+STRAIGHT_COLOUR = "tab:orange"
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(figure, path) -> Path:
+    from .dataset import atomic_output
+
+    path = Path(path)
+    with atomic_output(path) as temporary:
+        figure.savefig(temporary, dpi=110, format="png")
+    _pyplot().close(figure)
+    return path
+
+
+def surge_histories(ds, path, case: int = 0) -> Path:
+    """The paper's Fig. 2: platform surge with (a) curved and (b) straight tethers."""
+    plt = _pyplot()
+    figure, axes = plt.subplots(2, 1, figsize=(7.5, 6), sharex=True, sharey=True)
+    for axis, model, colour, label in (
+        (axes[0], "curved", CURVED_COLOUR, "(a) curved tethers"),
+        (axes[1], "straight", STRAIGHT_COLOUR, "(b) straight tethers"),
+    ):
+        surge = ds.surge.sel(case=case, model=model)
+        axis.plot(ds.time, surge, color=colour, lw=1.2)
+        axis.axhline(0.0, color="0.6", lw=0.6)
+        axis.set_ylabel("surge Y (m)")
+        axis.set_title(label, loc="left", fontsize=10)
+        axis.grid(alpha=0.3)
+    axes[1].set_xlabel("t (s)")
+    figure.suptitle("Platform surge, Simiu & Carasso (1985) case")
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def ratio_and_slope(ds, path, case: int = 0) -> Path:
+    """The paper's Fig. 3: (a) y(L, t)/L and (b) the top slope dy/dz(L), curved tethers,
+    against 2 pi t / Tw."""
+    plt = _pyplot()
+    period = float(ds.sea_wave_period.isel(case=case))
+    phase = 2 * math.pi * ds.time / period
+    curved = ds.sel(case=case, model="curved")
+    figure, axes = plt.subplots(2, 1, figsize=(7.5, 6), sharex=True)
+    axes[0].plot(phase, curved.surge / float(curved.tether_length), color=CURVED_COLOUR, lw=1.2)
+    axes[0].set_ylabel("y(L, t) / L")
+    axes[0].set_title("(a) ratio y(L, t)/L", loc="left", fontsize=10)
+    axes[1].plot(phase, curved.top_slope, color=CURVED_COLOUR, lw=1.2, label="curved: dy/dz(L)")
+    axes[1].plot(phase, curved.surge / float(curved.tether_length), color="0.5", lw=0.8, ls="--", label="straight value y(L)/L")
+    axes[1].set_ylabel("dy/dz at z = L")
+    axes[1].set_title("(b) slope dy/dz at z = L", loc="left", fontsize=10)
+    axes[1].legend(loc="lower right", fontsize=8)
+    axes[1].set_xlabel("2 pi t / Tw")
+    for axis in axes:
+        axis.axhline(0.0, color="0.6", lw=0.6)
+        axis.grid(alpha=0.3)
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def tether_shapes(ds, path, case: int = 0) -> Path:
+    """The paper's Fig. 4: tether shapes y(z, t)/L over z/L at several platform positions, curved
+    (solid) against the straight line to the same top position (dashed)."""
+    plt = _pyplot()
+    selected = ds.sel(case=case, model="curved")
+    length = float(selected.tether_length)
+    figure, axis = plt.subplots(figsize=(6, 6.5))
+    colours = plt.cm.viridis(np.linspace(0, 0.9, selected.sizes["snapshot"]))
+    for slot, colour in zip(range(selected.sizes["snapshot"]), colours):
+        shape = selected.tether_displacement.isel(snapshot=slot) / length
+        top = float(shape.isel(z=-1))
+        time = float(selected.snapshot_time[slot])
+        velocity = float(selected.surge_velocity.sel(time=time))
+        arrow = "+" if velocity >= 0 else "-"
+        axis.plot(shape, selected.z, color=colour, lw=1.5, label=f"t = {time:g} s, y(L)/L = {top:.3f}, moving {arrow}x")
+        axis.plot([0.0, top], [0.0, 1.0], color=colour, lw=0.8, ls="--")
+    axis.set_xlabel("y(z, t) / L")
+    axis.set_ylabel("z / L")
+    axis.set_ylim(0, 1.02)
+    axis.grid(alpha=0.3)
+    axis.legend(fontsize=7, loc="upper left")
+    axis.set_title("Tether shapes over the last wave period (dashed: straight)", fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def frequency_study(frequency, path, markers: dict | None = None) -> Path:
+    """Amplification and phase lead of the restoring force against the period of a prescribed
+    harmonic platform motion; ``markers`` maps labels to periods drawn as vertical lines."""
+    plt = _pyplot()
+    figure, axes = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    axes[0].semilogx(frequency.period, frequency.amplification, "o-", color=CURVED_COLOUR, ms=3)
+    axes[0].axhline(1.0, color="0.5", lw=0.8, ls="--")
+    axes[0].set_ylabel("amplification\n(slope / (y/L) amplitude)")
+    axes[1].semilogx(frequency.period, frequency.phase_lead, "o-", color=CURVED_COLOUR, ms=3)
+    axes[1].axhline(0.0, color="0.5", lw=0.8, ls="--")
+    axes[1].set_ylabel("phase lead of the\nrestoring force (periods)")
+    axes[1].set_xlabel("period of the prescribed surge motion (s)")
+    for label, period in (markers or {}).items():
+        for axis in axes:
+            axis.axvline(period, color="0.3", lw=0.8, ls=":")
+        axes[0].annotate(label, (period, axes[0].get_ylim()[1]), rotation=90, va="top", ha="right", fontsize=7)
+    for axis in axes:
+        axis.grid(alpha=0.3, which="both")
+    amplitude = float(frequency.motion_amplitude.values.ravel()[0])
+    axes[0].set_title(f"Prescribed surge a = {amplitude:g} m: where tether curvature matters", fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)
