@@ -67,7 +67,7 @@ def test_paper_command_writes_files_figures_and_the_table(tmp_path):
         (["--set", "output.colour=red"], "output.colour must be a known parameter of output: duration"),
         (["--set", "platform.preset=hutton"], "platform.preset must be one of 'simiu-carasso-1985'"),
         (["--set", "platform.colour=red"], "platform.colour must be a known parameter of platform"),
-        (["--set", "sea.spectrum=jonswap"], "sea.spectrum must be one of 'regular'"),
+        (["--set", "sea.spectrum=swell"], "sea.spectrum must be one of 'regular', 'jonswap', 'pierson-moskowitz', 'table'"),
         (["--set", "sea.wave_period=0"], "sea.wave_period must be > 0 s"),
         (["--set", "sea.water_depth=10"], "sea.water_depth must be > the current's keel depth 35 m"),
         (["--set", "current.surface_speed=inf"], "current.surface_speed must be a finite number m/s"),

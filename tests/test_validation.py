@@ -20,7 +20,7 @@ BAD_VALUES = [
     ("platform.mass", 0.0, "platform.mass must be > 0 kg"),
     ("platform.preset", "hutton", "platform.preset must be one of 'simiu-carasso-1985'"),
     ("platform.slices_per_column", 0, "platform.slices_per_column must be an integer >= 1"),
-    ("sea.spectrum", "jonswap-ish", "sea.spectrum must be one of 'regular'"),
+    ("sea.spectrum", "jonswap-ish", "sea.spectrum must be one of 'regular', 'jonswap'"),
     ("sea.wave_height", -1.0, "sea.wave_height must be >= 0 m"),
     ("sea.wave_period", 0.0, "sea.wave_period must be > 0 s"),
     ("sea.water_depth", -600.0, "sea.water_depth must be > 0 m (or inf)"),

@@ -43,6 +43,8 @@ class PackedBatch:
     platform_state: np.ndarray  # surge, surge velocity at t = 0
     time_step: np.ndarray = field(default=None)  # (case,)
     steps_per_sample: np.ndarray = field(default=None)  # (case,)
+    # Random seas: per case, the wave table (kernels.W_* series, grid points) or None.
+    wave_tables: list = field(default_factory=list)
 
     @property
     def n_rows(self) -> int:
@@ -115,7 +117,7 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         for model_index, model in enumerate(models):
             row = case_index * len(models) + model_index
             row_float[row] = floats
-            row_int[row] = (K.MODEL_CODES[model], nodes, len(element_table), steps)
+            row_int[row] = (K.MODEL_CODES[model], nodes, len(element_table), steps, int(case.sea.is_random))
             elements[row, : len(element_table)] = element_table
             surge = case.motion.mean_offset if model == "prescribed" else case.initial.surge
             shape, velocity = _initial_tether(case, heights, surge)
@@ -140,7 +142,45 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         platform_state=platform_state,
         time_step=time_steps,
         steps_per_sample=steps_per_sample,
+        wave_tables=[_wave_table(case, duration) for case in cases],
     )
+
+
+def hull_groups(case: Case) -> dict:
+    """The hull's Morison elements grouped by position (x, depth): elements side by side feel the
+    same current and wave, so their drag constants and inertia weights add up."""
+    rho = case.sea.water_density
+    elements = case.platform.elements
+    keys = sorted({(e.x, e.depth) for e in elements})
+    index = {key: i for i, key in enumerate(keys)}
+    drag = np.zeros(len(keys))
+    inertia = np.zeros(len(keys))
+    for e in elements:
+        i = index[(e.x, e.depth)]
+        drag[i] += 0.5 * rho * e.drag_coefficient * e.area
+        inertia[i] += rho * e.inertia_coefficient * e.volume
+    x = np.array([k[0] for k in keys])
+    depth = np.array([k[1] for k in keys])
+    return {"x": x, "depth": depth, "drag": drag, "inertia": inertia, "current": case.current.speed(depth, case.keel_depth)}
+
+
+def _wave_table(case: Case, duration: float):
+    """Wave table (kernels.W_* series, grid points) of a random sea; None for the regular wave."""
+    if not case.sea.is_random:
+        return None
+    groups = hull_groups(case)
+    synthesis = case.sea.synthesis(duration)
+    n_grid = int(math.ceil(duration / synthesis.grid_step)) + 2
+    (velocity, acceleration), (force, force_rate) = synthesis.kinematics(
+        groups["x"], groups["depth"], n_grid, inertia_weight=groups["inertia"]
+    )
+    n_elements = len(groups["x"]) + len(groups["x"]) % 2
+    table = np.zeros((K.W_FIRST_ELEMENT + 2 * n_elements, n_grid))
+    table[K.W_INERTIA] = force
+    table[K.W_INERTIA_RATE] = force_rate
+    table[K.W_FIRST_ELEMENT : K.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = velocity
+    table[K.W_FIRST_ELEMENT + 1 : K.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = acceleration
+    return table
 
 
 def _initial_tether(case: Case, heights: np.ndarray, surge: float):
@@ -171,21 +211,21 @@ def _case_constants(case: Case, dt: float):
     mass = tether.total_mass_per_length(rho)
     drag = tether.drag_constant(rho)
     dz = case.node_spacing
-    omega = sea.angular_frequency
-    k = sea.wave_number
-    x = np.array([e.x for e in platform.elements])
-    depth = np.array([e.depth for e in platform.elements])
-    volume = np.array([e.volume for e in platform.elements])
-    area = np.array([e.area for e in platform.elements])
-    cd = np.array([e.drag_coefficient for e in platform.elements])
-    cm = np.array([e.inertia_coefficient for e in platform.elements])
-    velocity_amplitude = omega * sea.amplitude * sea.depth_attenuation(depth)
-    wave_cos = velocity_amplitude * np.cos(k * x)
-    wave_sin = velocity_amplitude * np.sin(k * x)
-    inertia_weight = rho * cm * volume * omega
-    table = _merge_alike_elements(
-        np.stack([0.5 * rho * cd * area, case.current.speed(depth, case.keel_depth), wave_cos, wave_sin], axis=1)
-    )
+    groups = hull_groups(case)
+    table = np.zeros((len(groups["x"]), K.N_ELEMENT))
+    table[:, K.E_DRAG] = groups["drag"]
+    table[:, K.E_CURRENT] = groups["current"]
+    omega = k = 0.0
+    inertia_cos = inertia_sin = 0.0
+    if not sea.is_random:
+        omega = sea.angular_frequency
+        k = sea.wave_number
+        velocity_amplitude = omega * sea.amplitude * sea.depth_attenuation(groups["depth"])
+        table[:, K.E_WAVE_COS] = velocity_amplitude * np.cos(k * groups["x"])
+        table[:, K.E_WAVE_SIN] = velocity_amplitude * np.sin(k * groups["x"])
+        inertia_weight = groups["inertia"] * omega
+        inertia_cos = np.sum(inertia_weight * table[:, K.E_WAVE_SIN])
+        inertia_sin = np.sum(inertia_weight * table[:, K.E_WAVE_COS])
     floats = np.zeros(K.N_ROW_FLOAT)
     floats[K.F_DT] = dt
     floats[K.F_HALF_LAPLACIAN] = dt * tether.tension / (2.0 * mass * dz * dz)
@@ -203,25 +243,16 @@ def _case_constants(case: Case, dt: float):
     floats[K.F_WAVE_NUMBER] = k if sea.displaced_kinematics else 0.0
     floats[K.F_WAVE_FREQUENCY] = omega
     floats[K.F_WAVE_RAMP] = sea.ramp_duration
-    floats[K.F_INERTIA_COS] = np.sum(inertia_weight * wave_sin)
-    floats[K.F_INERTIA_SIN] = np.sum(inertia_weight * wave_cos)
+    floats[K.F_INERTIA_COS] = inertia_cos
+    floats[K.F_INERTIA_SIN] = inertia_sin
     floats[K.F_MOTION_MEAN] = case.motion.mean_offset
     floats[K.F_MOTION_AMPLITUDE] = case.motion.amplitude
     floats[K.F_MOTION_FREQUENCY] = 2.0 * math.pi / case.motion.period
     floats[K.F_MOTION_RAMP] = case.motion.ramp_duration
     floats[K.F_DIVERGENCE_LIMIT] = 100.0 * tether.length
     floats[K.F_TOP_STIFFNESS] = tether.count * tether.tension / dz
+    floats[K.F_WAVE_GRID_STEP] = sea.wave_grid_step
     return floats, table
-
-
-def _merge_alike_elements(table: np.ndarray) -> np.ndarray:
-    """Elements that see the same current and wave (the same x and depth: columns side by side)
-    feel the same relative velocity, so their drag constants add up into one element."""
-    kinematics, inverse = np.unique(table[:, K.E_CURRENT:], axis=0, return_inverse=True)
-    merged = np.zeros((len(kinematics), K.N_ELEMENT))
-    merged[:, K.E_CURRENT:] = kinematics
-    np.add.at(merged[:, K.E_DRAG], inverse.ravel(), table[:, K.E_DRAG])
-    return merged
 
 
 def _launch_plan(packed: PackedBatch, chunk: int):
@@ -257,7 +288,15 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
         "points": packed.y.shape[1],
         "elements": packed.elements.shape[1],
         "snapshots": max(1, len(packed.snapshot_samples)),
+        "wave_series": 1,
+        "wave_points": 2,
     }
+    random_tables = [table for table in packed.wave_tables if table is not None]
+    if random_tables:
+        needed["wave_series"] = max(table.shape[0] for table in random_tables)
+        samples = min(packed.n_samples, _samples_per_launch(packed.n_rows))
+        finest = min(c.sea.wave_grid_step for c in packed.cases if c.sea.is_random)
+        needed["wave_points"] = int(math.ceil(samples * packed.history_interval / finest)) + 3
     current = _buffers.get("fields")
     if current is not None and (current["generation"] != config["generation"] or current["dtype"] != ti_float):
         current = None  # made under an earlier ti.init, or for another precision
@@ -271,7 +310,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
             sizes["rows"] = max(needed["rows"], 2 * held["rows"])
         current["tree"].destroy()
     rows = sizes["rows"]
-    chunk = int(max(16, min(4096, LAUNCH_BUFFER_BYTES // (rows * K.N_OUTPUT * 8))))
+    chunk = _samples_per_launch(rows)
     shapes = {
         "row_float": (ti_float, (rows, K.N_ROW_FLOAT)),
         "row_int": (ti.i32, (rows, K.N_ROW_INT)),
@@ -282,6 +321,8 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
         "status": (ti.i32, (rows,)),
         "samples": (ti_float, (rows, chunk, K.N_OUTPUT)),
         "snapshots": (ti_float, (rows, sizes["snapshots"], sizes["points"])),
+        "wave": (ti_float, (rows, sizes["wave_series"], sizes["wave_points"])),
+        "wave_origin": (ti.i32, (rows,)),
     }
     builder = ti.FieldsBuilder()
     made = {}
@@ -291,6 +332,35 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
     current = dict(sizes=sizes, generation=config["generation"], dtype=ti_float, chunk=chunk, tree=builder.finalize(), **made)
     _buffers["fields"] = current
     return current
+
+
+def _samples_per_launch(rows: int) -> int:
+    return int(max(16, min(4096, LAUNCH_BUFFER_BYTES // (rows * K.N_OUTPUT * 8))))
+
+
+def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
+    """Wave-table window of every row for the launch of samples [start, stop): (origins, values)."""
+    wave = np.zeros(fields["wave"].shape)
+    origins = np.zeros(fields["wave_origin"].shape, dtype=np.int32)
+    points = wave.shape[2]
+    n_models = len(packed.models)
+    for case_index, table in enumerate(packed.wave_tables):
+        if table is None:
+            continue
+        case = packed.cases[case_index]
+        step = case.sea.wave_grid_step
+        dt = packed.time_step[case_index]
+        k = packed.steps_per_sample[case_index]
+        first_step = 0 if start == 0 else (start - 1) * k + 1
+        origin = int(math.floor(first_step * dt / step))
+        last_point = int(math.floor((stop - 1) * k * dt / step)) + 1
+        if last_point - origin >= points:
+            raise RuntimeError("wave window larger than its field: the launch plan must follow the wave grid")
+        window = table[:, origin : origin + points]
+        rows = slice(case_index * n_models, (case_index + 1) * n_models)
+        wave[rows, : window.shape[0], : window.shape[1]] = window
+        origins[rows] = origin
+    return origins, wave
 
 
 def _load(field_, values: np.ndarray):
@@ -322,10 +392,27 @@ def run_taichi(packed: PackedBatch, progress=None) -> RawResult:
     samples = np.full((rows, packed.n_samples, K.N_OUTPUT), np.nan, dtype=dtype)
     state = [fields[name] for name in ("row_float", "row_int", "elements", "y", "v", "platform_state")]
 
-    K.initialise(*state, rows)
-    for start, stop, slot in _launch_plan(packed, fields["chunk"]):
+    chunk = fields["chunk"]
+    random_cases = [c for c in packed.cases if c.sea.is_random]
+    if random_cases:
+        finest = min(c.sea.wave_grid_step for c in random_cases)
+        chunk = max(1, min(chunk, int((fields["sizes"]["wave_points"] - 3) * finest / packed.history_interval)))
+    plan = _launch_plan(packed, chunk)
+    waves = [fields["wave"], fields["wave_origin"]]
+
+    def load_waves(start, stop):
+        if random_cases:
+            origins, values = _wave_window(packed, fields, start, stop)
+            fields["wave_origin"].from_numpy(origins)
+            fields["wave"].from_numpy(values.astype(dtype))
+
+    load_waves(*plan[0][:2])
+    K.initialise(*state, *waves, rows)
+    for start, stop, slot in plan:
+        if start > 0:
+            load_waves(start, stop)
         fields["samples"].fill(np.nan)
-        K.advance(*state, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot)
+        K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot)
         samples[:, start:stop] = fields["samples"].to_numpy()[:rows, : stop - start]
         if progress is not None:
             progress(stop, packed.n_samples)

@@ -60,14 +60,22 @@ F_MOTION_FREQUENCY = 20
 F_MOTION_RAMP = 21
 F_DIVERGENCE_LIMIT = 22  # |Y| beyond this (m) counts as diverged
 F_TOP_STIFFNESS = 23  # n T / dz (N/m): the tethers' pull on the platform is F_TOP_STIFFNESS (Y - y_{N-1})
-N_ROW_FLOAT = 24
+F_WAVE_GRID_STEP = 24  # time step of the wave table (s), random seas
+N_ROW_FLOAT = 25
 
 # row_int columns
 I_MODEL = 0
 I_NODES = 1  # N segments; points 0..N, point N is the platform
 I_ELEMENTS = 2
 I_STEPS_PER_SAMPLE = 3
-N_ROW_INT = 4
+I_WAVE_TABLE = 4  # 1: the wave comes from the wave table (random sea), 0: analytic regular wave
+N_ROW_INT = 5
+
+# wave table series (random seas): wave[row, W_*, grid point - wave_origin[row]], sampled every
+# F_WAVE_GRID_STEP; each quantity is followed by its time derivative for cubic Hermite interpolation.
+W_INERTIA = 0  # inertia force sum rho Cm V du/dt (N)
+W_INERTIA_RATE = 1
+W_FIRST_ELEMENT = 2  # element e: velocity at 2 + 2 e, acceleration at 3 + 2 e
 
 # elements columns
 E_DRAG = 0  # rho Cd A / 2
@@ -153,15 +161,40 @@ def advance_phase(row_float: ti.template(), row, cos_phase, sin_phase, t_next, s
 
 
 @ti.func
-def morison(row_float: ti.template(), elements: ti.template(), row, n_elements, t, cos_phase, sin_phase, velocity):
+def morison(row_float: ti.template(), row_int: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, n_elements, t, cos_phase, sin_phase, velocity):
     """Wave inertia and platform drag at time t, with the drag's derivative in the platform velocity.
 
-    ``cos_phase``, ``sin_phase``: of the wave phase k Y - w t. Returns
-    (inertia force, drag force, d drag / d velocity)."""
+    Regular wave: from ``cos_phase``, ``sin_phase`` of the wave phase k Y - w t. Random sea: cubic
+    Hermite interpolation of the wave table. Returns (inertia force, drag force, d drag / d velocity)."""
     wave_ramp = ramp(t, row_float[row, F_WAVE_RAMP])
-    cos_phase *= wave_ramp
-    sin_phase *= wave_ramp
-    inertia = row_float[row, F_INERTIA_COS] * cos_phase + row_float[row, F_INERTIA_SIN] * sin_phase
+    tabled = row_int[row, I_WAVE_TABLE] != 0
+    inertia = 0.0
+    point = 0
+    h00 = 0.0
+    h10 = 0.0
+    h01 = 0.0
+    h11 = 0.0
+    if tabled:
+        grid_step = row_float[row, F_WAVE_GRID_STEP]
+        position = t / grid_step - wave_origin[row]
+        point = ti.cast(ti.floor(position), ti.i32)
+        s = position - point
+        s2 = s * s
+        s3 = s2 * s
+        h00 = (2.0 * s3 - 3.0 * s2 + 1.0) * wave_ramp
+        h10 = (s3 - 2.0 * s2 + s) * grid_step * wave_ramp
+        h01 = (3.0 * s2 - 2.0 * s3) * wave_ramp
+        h11 = (s3 - s2) * grid_step * wave_ramp
+        inertia = (
+            h00 * wave[row, W_INERTIA, point]
+            + h10 * wave[row, W_INERTIA_RATE, point]
+            + h01 * wave[row, W_INERTIA, point + 1]
+            + h11 * wave[row, W_INERTIA_RATE, point + 1]
+        )
+    else:
+        cos_phase *= wave_ramp
+        sin_phase *= wave_ramp
+        inertia = row_float[row, F_INERTIA_COS] * cos_phase + row_float[row, F_INERTIA_SIN] * sin_phase
     # Two partial sums per quantity (elements come in pairs, zero-padded): the per-step platform
     # update is a chain of dependent operations, and one running sum would make it longer.
     drag_even = 0.0
@@ -170,18 +203,24 @@ def morison(row_float: ti.template(), elements: ti.template(), row, n_elements, 
     slope_odd = 0.0
     for pair in range((n_elements + 1) // 2):
         e = 2 * pair
-        relative_even = (
-            elements[row, e, E_CURRENT]
-            + elements[row, e, E_WAVE_COS] * cos_phase
-            - elements[row, e, E_WAVE_SIN] * sin_phase
-            - velocity
-        )
-        relative_odd = (
-            elements[row, e + 1, E_CURRENT]
-            + elements[row, e + 1, E_WAVE_COS] * cos_phase
-            - elements[row, e + 1, E_WAVE_SIN] * sin_phase
-            - velocity
-        )
+        wave_even = 0.0
+        wave_odd = 0.0
+        if tabled:
+            u = W_FIRST_ELEMENT + 2 * e
+            wave_even = (
+                h00 * wave[row, u, point] + h10 * wave[row, u + 1, point] + h01 * wave[row, u, point + 1] + h11 * wave[row, u + 1, point + 1]
+            )
+            wave_odd = (
+                h00 * wave[row, u + 2, point]
+                + h10 * wave[row, u + 3, point]
+                + h01 * wave[row, u + 2, point + 1]
+                + h11 * wave[row, u + 3, point + 1]
+            )
+        else:
+            wave_even = elements[row, e, E_WAVE_COS] * cos_phase - elements[row, e, E_WAVE_SIN] * sin_phase
+            wave_odd = elements[row, e + 1, E_WAVE_COS] * cos_phase - elements[row, e + 1, E_WAVE_SIN] * sin_phase
+        relative_even = elements[row, e, E_CURRENT] + wave_even - velocity
+        relative_odd = elements[row, e + 1, E_CURRENT] + wave_odd - velocity
         magnitude_even = elements[row, e, E_DRAG] * ti.abs(relative_even)
         magnitude_odd = elements[row, e + 1, E_DRAG] * ti.abs(relative_odd)
         drag_even += magnitude_even * relative_even
@@ -201,6 +240,8 @@ def initialise(
     y: ti.template(),
     v: ti.template(),
     platform_state: ti.template(),
+    wave: ti.template(),
+    wave_origin: ti.template(),
     n_rows: ti.i32,
 ):
     """Turn the state at t = 0 (y, v and Y, Y' synchronous) into the staggered start
@@ -234,7 +275,7 @@ def initialise(
             velocity = platform_state[row, P_VELOCITY]
             cos_phase, sin_phase = wave_phase(row_float, row, 0.0, surge)
             inertia, platform_drag, unused_slope = morison(
-                row_float, elements, row, row_int[row, I_ELEMENTS], 0.0, cos_phase, sin_phase, velocity
+                row_float, row_int, elements, wave, wave_origin, row, row_int[row, I_ELEMENTS], 0.0, cos_phase, sin_phase, velocity
             )
             force = inertia + platform_drag
             dynamic_mass = row_float[row, F_PLATFORM_MASS]
@@ -281,7 +322,7 @@ def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), r
 
 
 @ti.func
-def platform_step(row_float: ti.template(), elements: ti.template(), row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass):
+def platform_step(row_float: ti.template(), row_int: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass):
     """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force at n)."""
     dt = row_float[row, F_DT]
     new_surge = 0.0
@@ -294,7 +335,9 @@ def platform_step(row_float: ti.template(), elements: ti.template(), row, model,
         mid_velocity = 0.5 * (new_velocity + velocity_half)
     else:
         guess = 1.5 * velocity_half - 0.5 * velocity_previous
-        inertia, platform_drag, drag_slope = morison(row_float, elements, row, n_elements, t, cos_phase, sin_phase, guess)
+        inertia, platform_drag, drag_slope = morison(
+            row_float, row_int, elements, wave, wave_origin, row, n_elements, t, cos_phase, sin_phase, guess
+        )
         known = inertia + platform_drag - drag_slope * guess
         implicit = 2.0 * dynamic_mass / dt - drag_slope
         if model == CURVED:
@@ -319,6 +362,8 @@ def advance(
     y: ti.template(),
     v: ti.template(),
     platform_state: ti.template(),
+    wave: ti.template(),
+    wave_origin: ti.template(),
     status: ti.template(),
     samples: ti.template(),
     snapshots: ti.template(),
@@ -380,7 +425,7 @@ def advance(
                             y, v, snapshots, row, nodes, half_laplacian, four_b, dt, -1, False
                         )
                     new_surge, new_velocity, unused_mid, unused_force = platform_step(
-                        row_float, elements, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
+                        row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
                     )
                     cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
                     velocity_previous = velocity_half
@@ -401,7 +446,7 @@ def advance(
                         y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, True
                     )
                 new_surge, new_velocity, mid_velocity, hydrodynamic_force = platform_step(
-                    row_float, elements, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
+                    row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
                 )
                 cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
                 acceleration = (new_velocity - velocity_half) / dt
