@@ -166,7 +166,7 @@ def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
         "sea_water_depth": column(lambda c: c.sea.water_depth),
         "sea_water_density": column(lambda c: c.sea.water_density),
         "sea_ramp_duration": column(lambda c: c.sea.ramp_duration),
-        "sea_displaced_kinematics": column(lambda c: int(c.sea.displaced_kinematics), np.int8),
+        "sea_displaced_kinematics": column(lambda c: int(c.sea.kinematics_displaced), np.int8),
         "current_surface_speed": column(lambda c: c.current.surface_speed),
         "current_keel_speed": column(lambda c: c.current.keel_speed),
         "current_keel_depth": column(lambda c: c.keel_depth),

@@ -240,7 +240,7 @@ def _case_constants(case: Case, dt: float):
     floats[K.F_TOP_MASS] = tether.count * mass * dz / 2.0
     floats[K.F_TOP_DRAG] = tether.count * drag * dz / 2.0
     floats[K.F_STRAIGHT_STIFFNESS] = tether.straight_stiffness()
-    floats[K.F_WAVE_NUMBER] = k if sea.displaced_kinematics else 0.0
+    floats[K.F_WAVE_NUMBER] = k if sea.kinematics_displaced else 0.0
     floats[K.F_WAVE_FREQUENCY] = omega
     floats[K.F_WAVE_RAMP] = sea.ramp_duration
     floats[K.F_INERTIA_COS] = inertia_cos

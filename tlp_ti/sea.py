@@ -133,15 +133,20 @@ class Sea:
             check_number("sea.water_density", self.water_density, unit="kg/m^3", gt=0),
         )
         set_(self, "ramp_duration", check_number("sea.ramp_duration", self.ramp_duration, unit="s", ge=0))
-        if self.displaced_kinematics is None:
-            set_(self, "displaced_kinematics", not self.is_random)
-        check_bool("sea.displaced_kinematics", self.displaced_kinematics)
+        if self.displaced_kinematics is not None:
+            check_bool("sea.displaced_kinematics", self.displaced_kinematics)
         if self.is_random and self.displaced_kinematics:
             raise ParameterError(
                 "sea.displaced_kinematics", True, "false for a random sea (synthesised at the undisplaced hull)"
             )
         if self.spectrum == "table":
             set_(self, "spectrum_table", _check_table(self.spectrum_table))
+
+    @property
+    def kinematics_displaced(self) -> bool:
+        """Whether the wave is evaluated at the displaced platform: ``displaced_kinematics``, which
+        by default (None) is true for the regular wave and false for a random sea."""
+        return (not self.is_random) if self.displaced_kinematics is None else self.displaced_kinematics
 
     @property
     def is_random(self) -> bool:
