@@ -8,6 +8,7 @@ configuration files and ``--set`` overrides.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -23,7 +24,9 @@ MODELS = ("curved", "straight", "prescribed")
 
 @dataclass(frozen=True)
 class Solver:
-    """``nodes`` tether segments (``nodes + 1`` grid points, ``nodes - 1`` free interior points).
+    """``nodes`` tether segments (``nodes + 1`` grid points, ``nodes - 1`` free interior points),
+    or, when ``node_spacing`` (m) is given, as many segments as make the spacing at most that:
+    ``ceil(L / node_spacing)``, the rule for batches that mix tether lengths.
 
     The time step is ``cfl`` times the string's stability limit ``dz / c`` unless ``time_step``
     forces one; either is then reduced so that it divides the output interval exactly.
@@ -32,10 +35,13 @@ class Solver:
     nodes: int = 60
     cfl: float = 0.9
     time_step: float | None = None
+    node_spacing: float | None = None
 
     def __post_init__(self):
         set_ = object.__setattr__
         set_(self, "nodes", check_integer("solver.nodes", self.nodes, ge=4, le=20000))
+        if self.node_spacing is not None:
+            set_(self, "node_spacing", check_number("solver.node_spacing", self.node_spacing, unit="m", gt=0))
         set_(self, "cfl", check_number("solver.cfl", self.cfl, gt=0, le=1))
         if self.time_step is not None:
             set_(self, "time_step", check_number("solver.time_step", self.time_step, unit="s", gt=0))
@@ -113,8 +119,15 @@ class Case:
         return self.platform.keel_depth
 
     @property
+    def segments(self) -> int:
+        """Tether segments: ``solver.nodes``, or ``ceil(L / solver.node_spacing)``."""
+        if self.solver.node_spacing is None:
+            return self.solver.nodes
+        return max(4, math.ceil(self.tether.length / self.solver.node_spacing * (1 - 1e-12)))
+
+    @property
     def node_spacing(self) -> float:
-        return self.tether.length / self.solver.nodes
+        return self.tether.length / self.segments
 
     @property
     def stability_limit(self) -> float:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -83,6 +84,81 @@ VARIABLES: dict[str, dict] = {
     "straight_over_curved_steady_max_surge": {"units": "1", "long_name": "steady maximum surge, straight model / curved model"},
     "straight_over_curved_surge_amplitude": {"units": "1", "long_name": "first-harmonic surge amplitude, straight model / curved model"},
     "period": {"units": "s", "long_name": "period of the prescribed platform motion"},
+    # statistics of time series and extremes (tlp_ti.statistics)
+    "frequency": {"units": "Hz", "long_name": "frequency of the Welch spectral estimate"},
+    "gain": {
+        "units": "1",
+        "long_name": "transfer function gain |P_xy| / P_xx from input to output "
+        "(ratio of the output's units to the input's units)",
+    },
+    "phase": {
+        "units": "rad",
+        "long_name": "transfer function phase angle(P_xy), output minus input; positive: the output leads",
+    },
+    "coherence": {"units": "1", "long_name": "magnitude-squared coherence between input and output"},
+    "input_spectrum": {"units": "Hz-1", "long_name": "one-sided power spectral density of the input P_xx"},
+    "output_spectrum": {"units": "Hz-1", "long_name": "one-sided power spectral density of the output P_yy"},
+    "phase_lead_at_peak": {
+        "units": "1",
+        "long_name": "lead of the output over the input in periods at the input spectrum peak; "
+        "positive: the output peaks first",
+    },
+    "energy_weighted_phase_lead": {
+        "units": "1",
+        "long_name": "lead of the output over the input in periods, phasor mean weighted by "
+        "input spectrum times coherence; positive: the output peaks first",
+    },
+    "cross_correlation_lag": {
+        "units": "s",
+        "long_name": "lag at the normalised cross-correlation maximum; positive: the output leads the input",
+    },
+    "gumbel_location": {"units": "1", "long_name": "Gumbel location parameter of the maxima (units of the maxima)"},
+    "gumbel_scale": {"units": "1", "long_name": "Gumbel scale parameter of the maxima (units of the maxima)"},
+    "most_probable_maximum": {
+        "units": "1",
+        "long_name": "most probable maximum, the mode of the fitted Gumbel law (units of the maxima)",
+    },
+    "fractile_maximum": {
+        "units": "1",
+        "long_name": "maximum not exceeded with probability given by the attribute fractile (fitted Gumbel law)",
+    },
+    "exceedance_probability": {
+        "units": "1",
+        "long_name": "probability that the maximum exceeds the capacity (fitted Gumbel law)",
+    },
+    "capacity_for_exceedance": {
+        "units": "1",
+        "long_name": "capacity exceeded by the maximum with the given probability (fitted Gumbel law)",
+    },
+    "mean": {"units": "1", "long_name": "sample mean (units of the values)"},
+    "mean_low": {"units": "1", "long_name": "lower bound of the bootstrap confidence interval of the mean"},
+    "mean_high": {"units": "1", "long_name": "upper bound of the bootstrap confidence interval of the mean"},
+    "sea_surface_elevation": {"units": "m", "long_name": "wave elevation at the platform reference point (undisplaced)"},
+    "sea_surface_elevation_std": {"units": "m", "long_name": "standard deviation of the wave elevation over the statistics window"},
+    "sea_surface_elevation_max": {"units": "m", "long_name": "largest wave elevation over the statistics window"},
+    "spectral_time": {"units": "s", "long_name": "time of the decimated samples kept for spectral analysis", "standard_name": "time"},
+    "surge_series": {"units": "m", "long_name": "platform surge, decimated for spectral analysis"},
+    "top_slope_series": {"units": "1", "long_name": "tether top slope, decimated for spectral analysis"},
+    "surge_mean": {"units": "m", "long_name": "mean of the platform surge over the statistics window"},
+    "surge_std": {"units": "m", "long_name": "standard deviation of the platform surge over the statistics window"},
+    "surge_min": {"units": "m", "long_name": "minimum of the platform surge over the statistics window"},
+    "surge_max": {"units": "m", "long_name": "maximum of the platform surge over the statistics window"},
+    "top_slope_mean": {"units": "1", "long_name": "mean of the tether top slope dy/dz(L) over the statistics window"},
+    "top_slope_std": {"units": "1", "long_name": "standard deviation of the tether top slope dy/dz(L) over the statistics window"},
+    "top_slope_min": {"units": "1", "long_name": "minimum of the tether top slope dy/dz(L) over the statistics window"},
+    "top_slope_max": {"units": "1", "long_name": "maximum of the tether top slope dy/dz(L) over the statistics window"},
+    "hydrodynamic_force_mean": {"units": "N", "long_name": "mean of the Morison force on the platform over the statistics window"},
+    "hydrodynamic_force_std": {"units": "N", "long_name": "standard deviation of the Morison force on the platform over the statistics window"},
+    "hydrodynamic_force_min": {"units": "N", "long_name": "minimum of the Morison force on the platform over the statistics window"},
+    "hydrodynamic_force_max": {"units": "N", "long_name": "maximum of the Morison force on the platform over the statistics window"},
+    "surge_velocity_mean": {"units": "m s-1", "long_name": "mean of the platform surge velocity over the statistics window"},
+    "surge_velocity_std": {"units": "m s-1", "long_name": "standard deviation of the platform surge velocity over the statistics window"},
+    "surge_velocity_min": {"units": "m s-1", "long_name": "minimum of the platform surge velocity over the statistics window"},
+    "surge_velocity_max": {"units": "m s-1", "long_name": "maximum of the platform surge velocity over the statistics window"},
+    "restoring_force_mean": {"units": "N", "long_name": "mean of the horizontal tether force at the top connections n T dy/dz(L) over the statistics window"},
+    "restoring_force_std": {"units": "N", "long_name": "standard deviation of the horizontal tether force at the top connections n T dy/dz(L) over the statistics window"},
+    "restoring_force_min": {"units": "N", "long_name": "minimum of the horizontal tether force at the top connections n T dy/dz(L) over the statistics window"},
+    "restoring_force_max": {"units": "N", "long_name": "maximum of the horizontal tether force at the top connections n T dy/dz(L) over the statistics window"},
     # per-element hull description
     "element_x": {"units": "m", "long_name": "Morison element position along the surge direction"},
     "element_depth": {"units": "m", "long_name": "Morison element centre depth below still water"},
@@ -174,7 +250,7 @@ def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
         "motion_amplitude": column(lambda c: c.motion.amplitude),
         "motion_period": column(lambda c: c.motion.period),
         "motion_ramp_duration": column(lambda c: c.motion.ramp_duration),
-        "solver_nodes": column(lambda c: c.solver.nodes, np.int32),
+        "solver_nodes": column(lambda c: c.segments, np.int32),
         "solver_cfl": column(lambda c: c.solver.cfl),
         "solver_time_step": packed.time_step.copy(),
         "solver_courant_number": speed * packed.time_step / column(lambda c: c.node_spacing),
@@ -209,8 +285,81 @@ def _summary(values):
     return distinct[0].item() if distinct.size == 1 else distinct
 
 
+def _history_variables(raw, count_tension) -> dict:
+    packed = raw.packed
+    n_cases, n_models = len(packed.cases), len(packed.models)
+    samples = raw.samples.reshape(n_cases, n_models, packed.n_samples, K.N_OUTPUT).astype(np.float64)
+    row_status = raw.status.reshape(n_cases, n_models)
+    diverged_time = np.full((n_cases, n_models), np.nan)
+    for case_index, model_index in zip(*np.nonzero(row_status)):
+        finite = np.isfinite(samples[case_index, model_index, :, K.O_SURGE])
+        first_bad = int(np.argmin(finite)) if not finite.all() else packed.n_samples - 1
+        diverged_time[case_index, model_index] = first_bad * packed.history_interval
+    dims = ("case", "model", "time")
+    return {
+        "surge": (dims, samples[..., K.O_SURGE]),
+        "surge_velocity": (dims, samples[..., K.O_SURGE_VELOCITY]),
+        "top_slope": (dims, samples[..., K.O_TOP_SLOPE]),
+        "restoring_force": (dims, count_tension[:, None, None] * samples[..., K.O_TOP_SLOPE]),
+        "hydrodynamic_force": (dims, samples[..., K.O_HYDRODYNAMIC_FORCE]),
+        "mechanical_energy": (dims, samples[..., K.O_ENERGY]),
+        "sea_surface_elevation": (("case", "time"), np.stack([sea_surface_elevation(c, packed.times) for c in packed.cases])),
+        "divergence_time": (("case", "model"), diverged_time),
+    }
+
+
+def _statistics_variables(raw, count_tension) -> dict:
+    from .collectors import STATISTIC_CHANNELS
+
+    packed = raw.packed
+    stats = raw.statistics
+    n_cases, n_models = len(packed.cases), len(packed.models)
+    shape = (n_cases, n_models)
+    data = {}
+    for index, name in enumerate(STATISTIC_CHANNELS):
+        for suffix, values in (("mean", stats.mean), ("std", stats.std), ("min", stats.minimum), ("max", stats.maximum)):
+            data[f"{name}_{suffix}"] = (("case", "model"), values[:, index].reshape(shape))
+    scale = count_tension[:, None]
+    slope = {suffix: data[f"top_slope_{suffix}"][1] for suffix in ("mean", "std", "min", "max")}
+    # n T > 0: the restoring force's statistics are the slope's, scaled
+    for suffix, values in slope.items():
+        data[f"restoring_force_{suffix}"] = (("case", "model"), scale * values)
+    dims = ("case", "model", "spectral_time")
+    decimated = stats.decimated.reshape(n_cases, n_models, stats.n_decimated, 2)
+    data["surge_series"] = (dims, decimated[..., 0])
+    data["top_slope_series"] = (dims, decimated[..., 1])
+    first_bad = stats.first_bad.reshape(shape)
+    data["divergence_time"] = (("case", "model"), np.where(first_bad >= 0, first_bad * packed.history_interval, np.nan))
+    first = stats.first
+    elevation = [sea_surface_elevation(c, packed.times[first:]) for c in packed.cases]
+    data["sea_surface_elevation_std"] = (("case",), np.array([np.std(e, ddof=1) for e in elevation]))
+    data["sea_surface_elevation_max"] = (("case",), np.array([np.max(e) for e in elevation]))
+    return data
+
+
+def sea_surface_elevation(case, times) -> np.ndarray:
+    """Wave elevation (m) at the platform's reference point x = 0 at ``times``: the regular wave's
+    ``a r(t) cos(-w t)``, or the random sea's synthesised record (cubic Hermite between its grid
+    points, exact on them), with the sea's fade-in ramp."""
+    times = np.asarray(times, dtype=float)
+    sea = case.sea
+    if not sea.is_random:
+        return sea.amplitude * sea.ramp(times) * np.cos(-sea.angular_frequency * times)
+    synthesis = sea.synthesis(float(times[-1]) if times.size else 0.0)
+    step = synthesis.grid_step
+    n_grid = int(math.ceil(times[-1] / step)) + 2 if times.size else 2
+    value, rate = synthesis.elevation(n_grid)
+    position = times / step
+    point = np.minimum(np.floor(position).astype(int), n_grid - 2)
+    s = position - point
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, (s**3 - 2 * s**2 + s) * step, 3 * s**2 - 2 * s**3, (s**3 - s**2) * step
+    hermite = h00 * value[point] + h10 * rate[point] + h01 * value[point + 1] + h11 * rate[point + 1]
+    return sea.ramp(times) * hermite
+
+
 def build_dataset(raw, history: str | None = None) -> xr.Dataset:
-    """Dataset of one batch run (:class:`tlp_ti.engine.RawResult`)."""
+    """Dataset of one batch run (:class:`tlp_ti.engine.RawResult`): time histories, or in
+    statistics mode the per-case, per-model statistics and decimated series."""
     import taichi
 
     from . import __version__
@@ -218,44 +367,25 @@ def build_dataset(raw, history: str | None = None) -> xr.Dataset:
     packed = raw.packed
     cases, models = packed.cases, packed.models
     n_cases, n_models = len(cases), len(models)
-    shape = (n_cases, n_models, packed.n_samples)
-    samples = raw.samples.reshape(n_cases, n_models, packed.n_samples, K.N_OUTPUT).astype(np.float64)
     row_status = raw.status.reshape(n_cases, n_models).astype(np.int8)
-    count = np.array([c.tether.count for c in cases], dtype=float)
-    tension = np.array([c.tether.tension for c in cases])
-
-    diverged_time = np.full((n_cases, n_models), np.nan)
-    for case_index, model_index in zip(*np.nonzero(row_status)):
-        finite = np.isfinite(samples[case_index, model_index, :, K.O_SURGE])
-        first_bad = int(np.argmin(finite)) if not finite.all() else packed.n_samples - 1
-        diverged_time[case_index, model_index] = first_bad * packed.history_interval
-
-    dims = ("case", "model", "time")
-    data = {
-        "surge": (dims, samples[..., K.O_SURGE]),
-        "surge_velocity": (dims, samples[..., K.O_SURGE_VELOCITY]),
-        "top_slope": (dims, samples[..., K.O_TOP_SLOPE]),
-        "restoring_force": (dims, (count * tension)[:, None, None] * samples[..., K.O_TOP_SLOPE]),
-        "hydrodynamic_force": (dims, samples[..., K.O_HYDRODYNAMIC_FORCE]),
-        "mechanical_energy": (dims, samples[..., K.O_ENERGY]),
-        "model_status": (("case", "model"), row_status),
-        "status": (("case",), row_status.max(axis=1)),
-        "divergence_time": (("case", "model"), diverged_time),
-    }
-    assert data["surge"][1].shape == shape
+    count_tension = np.array([c.tether.count * c.tether.tension for c in cases], dtype=float)
+    statistics_mode = raw.samples is None
+    data = _statistics_variables(raw, count_tension) if statistics_mode else _history_variables(raw, count_tension)
+    data["model_status"] = (("case", "model"), row_status)
+    data["status"] = (("case",), row_status.max(axis=1))
     for name, table in _element_variables(cases).items():
         data[name] = (("case", "element"), table)
 
-    coords = {
-        "case": np.arange(n_cases, dtype=np.int64),
-        "model": np.array(models, dtype=object),
-        "time": packed.times,
-    }
+    coords = {"case": np.arange(n_cases, dtype=np.int64), "model": np.array(models, dtype=object)}
+    if statistics_mode:
+        coords["spectral_time"] = raw.statistics.decimated_times
+    else:
+        coords["time"] = packed.times
     if len(packed.snapshot_samples):
         coords["snapshot"] = np.arange(len(packed.snapshot_samples), dtype=np.int64)
         coords["snapshot_time"] = ("snapshot", packed.snapshot_samples * packed.history_interval)
         data["tether_displacement"] = (("case", "model", "snapshot", "z"), _snapshots_on_common_grid(raw))
-        max_nodes = max(c.solver.nodes for c in cases)
+        max_nodes = max(c.segments for c in cases)
         z = np.linspace(0.0, 1.0, max_nodes + 1)
         coords["z"] = z
         coords["height_above_anchor"] = (("case", "z"), np.outer([c.tether.length for c in cases], z))
@@ -284,26 +414,44 @@ def build_dataset(raw, history: str | None = None) -> xr.Dataset:
             ),
             "solver_engine": raw.engine,
             "solver_arch": raw.arch,
-            "solver_precision": "float64" if raw.samples.dtype == np.float64 else "float32",
-            "solver_dt": _summary(packed.time_step),
-            "solver_nodes": _summary([c.solver.nodes for c in cases]),
-            "solver_cfl": _summary([c.solver.cfl for c in cases]),
+            "solver_precision": "float64" if raw.packed.row_float.dtype == np.float64 else "float32",
             "history_interval": packed.history_interval,
             "duration": packed.duration,
+            "output_mode": "statistics" if statistics_mode else "history",
             "wall_seconds": raw.wall_seconds,
         }
     )
+    if statistics_mode:
+        ds.attrs["statistics_start"] = raw.statistics.first * packed.history_interval
+    return _summarise_solver(ds)
+
+
+def _summarise_solver(ds: xr.Dataset) -> xr.Dataset:
+    ds.attrs["solver_dt"] = _summary(ds["solver_time_step"].values)
+    ds.attrs["solver_nodes"] = _summary(ds["solver_nodes"].values)
+    ds.attrs["solver_cfl"] = _summary(ds["solver_cfl"].values)
     return ds
+
+
+def concatenate_cases(parts) -> xr.Dataset:
+    """One Dataset from sub-batch Datasets of the same run, cases renumbered in order."""
+    combined = xr.concat(parts, dim="case", data_vars="minimal", coords="minimal", compat="override", join="outer")
+    combined = combined.assign_coords(case=np.arange(combined.sizes["case"], dtype=np.int64))
+    combined.attrs = dict(parts[0].attrs)
+    combined.attrs["wall_seconds"] = float(sum(p.attrs["wall_seconds"] for p in parts))
+    for name in combined.variables:
+        combined[name].attrs = dict(attributes(name))
+    return _summarise_solver(combined)
 
 
 def _snapshots_on_common_grid(raw) -> np.ndarray:
     packed = raw.packed
     cases, models = packed.cases, packed.models
-    max_nodes = max(c.solver.nodes for c in cases)
+    max_nodes = max(c.segments for c in cases)
     common = np.linspace(0.0, 1.0, max_nodes + 1)
     out = np.full((len(cases), len(models), len(packed.snapshot_samples), max_nodes + 1), np.nan)
     for case_index, case in enumerate(cases):
-        nodes = case.solver.nodes
+        nodes = case.segments
         own = np.linspace(0.0, 1.0, nodes + 1)
         for model_index in range(len(models)):
             row = case_index * len(models) + model_index

@@ -13,6 +13,7 @@ import numpy as np
 
 from . import kernels as K
 from .case import Case, check_models, check_run_settings
+from .collectors import HistoryCollector, StatisticsCollector
 from .errors import ParameterError
 
 # Points per row are padded to a multiple of this many values (one 64-byte cache line of f64) so
@@ -58,12 +59,13 @@ class PackedBatch:
 @dataclass
 class RawResult:
     packed: PackedBatch
-    samples: np.ndarray  # (row, sample, output)
+    samples: np.ndarray | None  # (row, sample, output); None in statistics mode
     snapshots: np.ndarray  # (row, snapshot, point)
     status: np.ndarray  # (row,)
     engine: str
     arch: str
     wall_seconds: float
+    statistics: object = None  # collectors.StatisticsCollector in statistics mode
 
 
 def _row_time_step(case: Case, history_interval: float) -> tuple[float, int]:
@@ -73,12 +75,7 @@ def _row_time_step(case: Case, history_interval: float) -> tuple[float, int]:
 
 def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=0.25, snapshot_times=(), dtype=np.float64) -> PackedBatch:
     """Validate a batch and lay it out as arrays, one row per (case, model)."""
-    cases = tuple(cases) if not isinstance(cases, Case) else (cases,)
-    if not cases:
-        raise ParameterError("cases", cases, "a non-empty list of tlp_ti.Case")
-    for index, case in enumerate(cases):
-        if not isinstance(case, Case):
-            raise ParameterError(f"cases[{index}]", case, "a tlp_ti.Case")
+    cases = check_cases(cases)
     models = check_models(models)
     duration, history_interval, snapshot_times = check_run_settings(duration, history_interval, snapshot_times)
     n_samples = int(math.floor(duration / history_interval + 1e-9)) + 1
@@ -93,7 +90,7 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         snapshot_slot[sample] = slot
 
     n_rows = len(cases) * len(models)
-    max_nodes = max(case.solver.nodes for case in cases)
+    max_nodes = max(case.segments for case in cases)
     n_points = -(-(max_nodes + 1) // ROW_PADDING) * ROW_PADDING
     constants = [_case_constants(case, _row_time_step(case, history_interval)[0]) for case in cases]
     max_elements = max(len(table) for _, table in constants)
@@ -112,7 +109,7 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         time_steps[case_index] = dt
         steps_per_sample[case_index] = steps
         floats, element_table = constants[case_index]
-        nodes = case.solver.nodes
+        nodes = case.segments
         heights = np.linspace(0.0, case.tether.length, nodes + 1)
         for model_index, model in enumerate(models):
             row = case_index * len(models) + model_index
@@ -144,6 +141,16 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         steps_per_sample=steps_per_sample,
         wave_tables=[_wave_table(case, duration) for case in cases],
     )
+
+
+def check_cases(cases) -> tuple:
+    cases = tuple(cases) if not isinstance(cases, Case) else (cases,)
+    if not cases:
+        raise ParameterError("cases", cases, "a non-empty list of tlp_ti.Case")
+    for index, case in enumerate(cases):
+        if not isinstance(case, Case):
+            raise ParameterError(f"cases[{index}]", case, "a tlp_ti.Case")
+    return cases
 
 
 def hull_groups(case: Case) -> dict:
@@ -370,7 +377,7 @@ def _load(field_, values: np.ndarray):
     field_.from_numpy(padded)
 
 
-def run_taichi(packed: PackedBatch, progress=None) -> RawResult:
+def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
     """Advance a packed batch with the Taichi kernels."""
     import time
 
@@ -389,7 +396,7 @@ def run_taichi(packed: PackedBatch, progress=None) -> RawResult:
     _load(fields["row_int"], packed.row_int.astype(np.int32))
     fields["status"].fill(0)
     fields["snapshots"].fill(np.nan)
-    samples = np.full((rows, packed.n_samples, K.N_OUTPUT), np.nan, dtype=dtype)
+    collector = collector or HistoryCollector(packed, dtype)
     state = [fields[name] for name in ("row_float", "row_int", "elements", "y", "v", "platform_state")]
 
     chunk = fields["chunk"]
@@ -413,32 +420,56 @@ def run_taichi(packed: PackedBatch, progress=None) -> RawResult:
             load_waves(start, stop)
         fields["samples"].fill(np.nan)
         K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot)
-        samples[:, start:stop] = fields["samples"].to_numpy()[:rows, : stop - start]
+        collector.add(start, stop, fields["samples"].to_numpy()[:rows, : stop - start])
         if progress is not None:
             progress(stop, packed.n_samples)
     ti.sync()
     return RawResult(
         packed=packed,
-        samples=samples,
+        samples=getattr(collector, "samples", None),
         snapshots=fields["snapshots"].to_numpy()[:rows, : len(packed.snapshot_samples), : packed.y.shape[1]],
         status=fields["status"].to_numpy()[:rows],
         engine="taichi",
         arch=config["arch"],
         wall_seconds=time.perf_counter() - start_time,
+        statistics=collector if isinstance(collector, StatisticsCollector) else None,
     )
 
 
 ENGINES = ("taichi", "numpy")
 
 
-def run(packed: PackedBatch, engine: str = "taichi", progress=None) -> RawResult:
+def run(packed: PackedBatch, engine: str = "taichi", progress=None, collector=None) -> RawResult:
     if engine == "taichi":
-        return run_taichi(packed, progress=progress)
+        return run_taichi(packed, progress=progress, collector=collector)
     if engine == "numpy":
         from .numpy_engine import run_numpy
 
-        return run_numpy(packed, progress=progress)
+        raw = run_numpy(packed, progress=progress)
+        if collector is not None:
+            collector.add(0, packed.n_samples, raw.samples)
+            raw.statistics, raw.samples = collector, None
+        return raw
     raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))
+
+
+# Cases are run in sub-batches whose wave tables and kept outputs fit in this many bytes.
+MEMORY_BUDGET = 768 * 2**20
+
+
+def _bytes_per_case(case: Case, models, n_samples: int, duration: float, history: bool, n_decimated: int) -> int:
+    total = 0
+    if case.sea.is_random:
+        groups = len({(e.x, e.depth) for e in case.platform.elements})
+        series = K.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
+        # the table, its FFT work arrays and the synthesis' complex spectra
+        total += 4 * series * (int(math.ceil(duration / case.sea.wave_grid_step)) + 2) * 8
+    if history:
+        # the engine's samples and the Dataset built from them
+        total += 3 * len(models) * n_samples * K.N_OUTPUT * 8
+    else:
+        total += len(models) * n_decimated * 2 * 8
+    return total
 
 
 def simulate(
@@ -449,13 +480,48 @@ def simulate(
     snapshot_times=(),
     engine: str = "taichi",
     progress=None,
+    history: bool = True,
+    spinup: float = 0.0,
+    spectral_interval: float = 1.0,
+    memory_budget: int = MEMORY_BUDGET,
 ):
-    """Run a batch of cases and return an ``xarray.Dataset`` (see :mod:`tlp_ti.dataset`)."""
-    from .dataset import build_dataset
+    """Run cases and return an ``xarray.Dataset`` (see :mod:`tlp_ti.dataset`).
+
+    ``history=True``: full time histories every ``history_interval``. ``history=False``:
+    statistics only, over the samples from ``spinup`` on (mean, std, min, max per case and model)
+    and the surge and top slope every ``spectral_interval`` for spectral analysis: memory does not
+    grow with the duration. Cases are run in sub-batches whose wave tables and outputs fit in
+    ``memory_budget`` bytes; results do not depend on how cases are grouped.
+    ``progress(fraction)`` is called after each launch.
+    """
+    from .dataset import build_dataset, concatenate_cases
+    from .errors import check_bool, check_number
     from .runtime import settings
 
-    dtype = settings()["dtype"] if engine == "taichi" else np.float64
     if engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))
-    packed = pack(cases, models, duration, history_interval, snapshot_times, dtype=dtype)
-    return build_dataset(run(packed, engine=engine, progress=progress))
+    check_bool("history", history)
+    cases = check_cases(cases)
+    models = check_models(models)
+    duration, history_interval, snapshot_times = check_run_settings(duration, history_interval, snapshot_times)
+    spinup = check_number("spinup", spinup, unit="s", ge=0, lt=duration)
+    spectral_interval = check_number("spectral_interval", spectral_interval, unit="s", ge=history_interval, le=duration)
+    dtype = settings()["dtype"] if engine == "taichi" else np.float64
+    n_samples = int(math.floor(duration / history_interval + 1e-9)) + 1
+    n_decimated = n_samples // max(1, int(round(spectral_interval / history_interval))) + 1
+    per_case = max(_bytes_per_case(c, models, n_samples, duration, history, n_decimated) for c in cases)
+    batch = max(1, int(memory_budget // max(per_case, 1)))
+    parts = []
+    for first in range(0, len(cases), batch):
+        chunk = cases[first : first + batch]
+        packed = pack(chunk, models, duration, history_interval, snapshot_times, dtype=dtype)
+        collector = None if history else StatisticsCollector(packed, spinup, spectral_interval)
+        report = None
+        if progress is not None:
+            done = first / len(cases)
+
+            def report(stop, total, done=done, size=len(chunk)):
+                progress(done + size / len(cases) * stop / total)
+
+        parts.append(build_dataset(run(packed, engine=engine, progress=report, collector=collector)))
+    return parts[0] if len(parts) == 1 else concatenate_cases(parts)

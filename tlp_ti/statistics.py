@@ -29,58 +29,12 @@ import scipy.signal
 import scipy.stats
 import xarray as xr
 
+from .dataset import VARIABLES
+
 # name -> attributes. Dimensionless quantities carry units "1". The registry's units are those
 # for dimensionless inputs (such as Y/L or the top slope); see _INPUT_UNITS for the exceptions.
-STATISTICS_VARIABLES: dict[str, dict] = {
-    "frequency": {"units": "Hz", "long_name": "frequency of the Welch spectral estimate"},
-    "gain": {
-        "units": "1",
-        "long_name": "transfer function gain |P_xy| / P_xx from input to output "
-        "(ratio of the output's units to the input's units)",
-    },
-    "phase": {
-        "units": "rad",
-        "long_name": "transfer function phase angle(P_xy), output minus input; positive: the output leads",
-    },
-    "coherence": {"units": "1", "long_name": "magnitude-squared coherence between input and output"},
-    "input_spectrum": {"units": "Hz-1", "long_name": "one-sided power spectral density of the input P_xx"},
-    "output_spectrum": {"units": "Hz-1", "long_name": "one-sided power spectral density of the output P_yy"},
-    "phase_lead_at_peak": {
-        "units": "1",
-        "long_name": "lead of the output over the input in periods at the input spectrum peak; "
-        "positive: the output peaks first",
-    },
-    "energy_weighted_phase_lead": {
-        "units": "1",
-        "long_name": "lead of the output over the input in periods, phasor mean weighted by "
-        "input spectrum times coherence; positive: the output peaks first",
-    },
-    "cross_correlation_lag": {
-        "units": "s",
-        "long_name": "lag at the normalised cross-correlation maximum; positive: the output leads the input",
-    },
-    "gumbel_location": {"units": "1", "long_name": "Gumbel location parameter of the maxima (units of the maxima)"},
-    "gumbel_scale": {"units": "1", "long_name": "Gumbel scale parameter of the maxima (units of the maxima)"},
-    "most_probable_maximum": {
-        "units": "1",
-        "long_name": "most probable maximum, the mode of the fitted Gumbel law (units of the maxima)",
-    },
-    "fractile_maximum": {
-        "units": "1",
-        "long_name": "maximum not exceeded with probability given by the attribute fractile (fitted Gumbel law)",
-    },
-    "exceedance_probability": {
-        "units": "1",
-        "long_name": "probability that the maximum exceeds the capacity (fitted Gumbel law)",
-    },
-    "capacity_for_exceedance": {
-        "units": "1",
-        "long_name": "capacity exceeded by the maximum with the given probability (fitted Gumbel law)",
-    },
-    "mean": {"units": "1", "long_name": "sample mean (units of the values)"},
-    "mean_low": {"units": "1", "long_name": "lower bound of the bootstrap confidence interval of the mean"},
-    "mean_high": {"units": "1", "long_name": "upper bound of the bootstrap confidence interval of the mean"},
-}
+# The single registry of names, units and long names lives in tlp_ti.dataset.
+STATISTICS_VARIABLES = VARIABLES
 
 # Variables whose units follow the input's when it carries a ``units`` attribute: the registry
 # value is only right for dimensionless inputs, and a location in metres must say so.
