@@ -81,6 +81,7 @@ def test_numpy_engine_reproduces_the_taichi_kernels():
         tlp_ti.paper_case(),
         tlp_ti.paper_case(**{"tether.drag_coefficient": 0.8, "sea.wave_period": 12.0, "sea.water_depth": 300.0, "sea.ramp_duration": 20.0}),
         tlp_ti.paper_case(**{"sea.wave_height": 0.0, "initial.surge": 5.0}),
+        tlp_ti.paper_case(**{"sea.spectrum": "jonswap", "sea.realization": 2, "sea.ramp_duration": 10.0}),
     ]
     packed = engine.pack(cases, ("curved", "straight", "prescribed"), 90.0, 0.25, snapshot_times=[45.0])
     by_taichi = engine.run(packed, "taichi")

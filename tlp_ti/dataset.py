@@ -159,6 +159,24 @@ VARIABLES: dict[str, dict] = {
     "restoring_force_std": {"units": "N", "long_name": "standard deviation of the horizontal tether force at the top connections n T dy/dz(L) over the statistics window"},
     "restoring_force_min": {"units": "N", "long_name": "minimum of the horizontal tether force at the top connections n T dy/dz(L) over the statistics window"},
     "restoring_force_max": {"units": "N", "long_name": "maximum of the horizontal tether force at the top connections n T dy/dz(L) over the statistics window"},
+    "phase_lead_energy_weighted": {
+        "units": "1",
+        "long_name": "lead of the top slope over Y/L in periods, energy-weighted over frequency; positive: the force peaks first",
+    },
+    "lag_seconds": {"units": "s", "long_name": "cross-correlation lag of the top slope behind Y/L; positive: the force peaks first"},
+    "amplification_vs_straight": {"units": "1", "long_name": "restoring-force standard deviation, curved model / straight model"},
+    "straight_over_curved_surge_std": {"units": "1", "long_name": "surge standard deviation, straight model / curved model"},
+    "straight_over_curved_surge_max": {"units": "1", "long_name": "largest surge, straight model / curved model"},
+    "combination": {"units": "1", "long_name": "parameter combination (cases that differ only in their sea realization)"},
+    "realization": {"units": "1", "long_name": "realization within a parameter combination"},
+    "realizations": {"units": "1", "long_name": "number of realizations of the parameter combination"},
+    "sea_significant_height": {"units": "m", "long_name": "significant wave height Hs of the random sea", "standard_name": "sea_surface_wave_significant_height"},
+    "sea_peak_period": {"units": "s", "long_name": "peak period Tp of the random sea", "standard_name": "sea_surface_wave_period_at_variance_spectral_density_maximum"},
+    "sea_gamma": {"units": "1", "long_name": "JONSWAP peak enhancement factor used"},
+    "sea_seed": {"units": "1", "long_name": "random sea seed"},
+    "sea_realization": {"units": "1", "long_name": "random sea realization"},
+    "sea_random_amplitudes": {"units": "1", "long_name": "Rayleigh-distributed component amplitudes (1) or not (0)"},
+    "sea_wave_grid_step": {"units": "s", "long_name": "time step of the synthesised wave kinematics"},
     # per-element hull description
     "element_x": {"units": "m", "long_name": "Morison element position along the surge direction"},
     "element_depth": {"units": "m", "long_name": "Morison element centre depth below still water"},
@@ -208,6 +226,27 @@ VARIABLES: dict[str, dict] = {
 }
 
 
+def _ensemble_entries():
+    """Names made by analysis.ensemble_statistics from the per-case ones."""
+    entries = {}
+    for name in ("amplification", "amplification_vs_straight", "phase_lead", "lag_seconds", "straight_over_curved_surge_std", "straight_over_curved_surge_max"):
+        base = VARIABLES[name]
+        entries[f"{name}_low"] = {"units": base["units"], "long_name": f"lower confidence bound of the ensemble mean of: {base['long_name']}"}
+        entries[f"{name}_high"] = {"units": base["units"], "long_name": f"upper confidence bound of the ensemble mean of: {base['long_name']}"}
+    for name in ("restoring_force_max", "surge_max"):
+        units = "N" if name.startswith("restoring") else "m"
+        what = "the largest restoring force" if name.startswith("restoring") else "the largest surge"
+        entries[f"{name}_gumbel_location"] = {"units": units, "long_name": f"Gumbel location of {what} per record"}
+        entries[f"{name}_gumbel_scale"] = {"units": units, "long_name": f"Gumbel scale of {what} per record"}
+        entries[f"{name}_most_probable_maximum"] = {"units": units, "long_name": f"most probable value of {what} per record (Gumbel mode)"}
+        entries[f"{name}_fractile_maximum"] = {"units": units, "long_name": f"fractile (see attribute fractile) of {what} per record"}
+        entries[f"{name}_exceedance_probability"] = {"units": "1", "long_name": f"probability that {what} per record exceeds the capacity"}
+    return entries
+
+
+VARIABLES.update(_ensemble_entries())
+
+
 def attributes(name: str) -> dict:
     """Registry attributes of ``name``; unknown names are a programming error."""
     try:
@@ -237,6 +276,13 @@ def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
         "platform_keel_depth": column(lambda c: c.platform.keel_depth),
         "sea_spectrum": column(lambda c: c.sea.spectrum, object),
         "sea_wave_height": column(lambda c: c.sea.wave_height),
+        "sea_significant_height": column(lambda c: c.sea.significant_height),
+        "sea_peak_period": column(lambda c: c.sea.peak_period),
+        "sea_gamma": column(lambda c: c.sea.resolved_gamma if c.sea.is_random else np.nan),
+        "sea_seed": column(lambda c: c.sea.seed, np.int64),
+        "sea_realization": column(lambda c: c.sea.realization, np.int64),
+        "sea_random_amplitudes": column(lambda c: int(c.sea.random_amplitudes), np.int8),
+        "sea_wave_grid_step": column(lambda c: c.sea.wave_grid_step),
         "sea_wave_period": column(lambda c: c.sea.wave_period),
         "sea_wave_number": column(lambda c: c.sea.wave_number),
         "sea_water_depth": column(lambda c: c.sea.water_depth),

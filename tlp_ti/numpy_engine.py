@@ -28,18 +28,31 @@ def _prescribed_surge(f, t):
     )
 
 
-def _morison(f, elements, t, surge, velocity):
+def _morison(f, elements, t, surge, velocity, waves=None):
+    """As kernels.morison; ``waves`` = (tables (row, series, point), tabled rows mask) for random seas."""
     wave_ramp = _ramp(t, f[:, K.F_WAVE_RAMP])
     phase = f[:, K.F_WAVE_NUMBER] * surge - f[:, K.F_WAVE_FREQUENCY] * t
     cos_phase = wave_ramp * np.cos(phase)
     sin_phase = wave_ramp * np.sin(phase)
     inertia = f[:, K.F_INERTIA_COS] * cos_phase + f[:, K.F_INERTIA_SIN] * sin_phase
-    relative = (
-        elements[:, :, K.E_CURRENT]
-        + elements[:, :, K.E_WAVE_COS] * cos_phase[:, None]
-        - elements[:, :, K.E_WAVE_SIN] * sin_phase[:, None]
-        - velocity[:, None]
-    )
+    wave = elements[:, :, K.E_WAVE_COS] * cos_phase[:, None] - elements[:, :, K.E_WAVE_SIN] * sin_phase[:, None]
+    if waves is not None:
+        tables, tabled = waves
+        step = f[:, K.F_WAVE_GRID_STEP]
+        position = np.broadcast_to(t / step, step.shape)
+        point = np.floor(position).astype(np.int64)
+        s = position - point
+        h00 = (2 * s**3 - 3 * s**2 + 1) * wave_ramp
+        h10 = (s**3 - 2 * s**2 + s) * step * wave_ramp
+        h01 = (3 * s**2 - 2 * s**3) * wave_ramp
+        h11 = (s**3 - s**2) * step * wave_ramp
+        rows = np.arange(tables.shape[0])
+        now, later = tables[rows, :, point], tables[rows, :, point + 1]
+        value = h00[:, None] * now[:, 0::2] + h10[:, None] * now[:, 1::2] + h01[:, None] * later[:, 0::2] + h11[:, None] * later[:, 1::2]
+        inertia = np.where(tabled, value[:, K.W_INERTIA // 2], inertia)
+        n_elements = elements.shape[1]
+        wave = np.where(tabled[:, None], value[:, 1 : 1 + n_elements], wave)
+    relative = elements[:, :, K.E_CURRENT] + wave - velocity[:, None]
     magnitude = elements[:, :, K.E_DRAG] * np.abs(relative)
     return inertia, np.sum(magnitude * relative, axis=1), -2.0 * np.sum(magnitude, axis=1)
 
@@ -67,6 +80,16 @@ def run_numpy(packed, progress=None):
     tethered = ~straight
     # Element tables are zero-padded: a zero drag constant contributes nothing.
     elements = packed.elements.astype(np.float64)
+    waves = None
+    if any(table is not None for table in packed.wave_tables):
+        n_models = len(packed.models)
+        series = max(table.shape[0] for table in packed.wave_tables if table is not None)
+        points = max(table.shape[1] for table in packed.wave_tables if table is not None)
+        tables = np.zeros((f.shape[0], series, points))
+        for case_index, table in enumerate(packed.wave_tables):
+            if table is not None:
+                tables[case_index * n_models : (case_index + 1) * n_models, : table.shape[0], : table.shape[1]] = table
+        waves = (tables, ints[:, K.I_WAVE_TABLE] != 0)
 
     dt = f[:, K.F_DT]
     dz = f[:, K.F_DZ]
@@ -103,7 +126,7 @@ def run_numpy(packed, progress=None):
         rows_t, None
     ]
     v[:, 1:-1] -= 0.5 * dt_t * acceleration
-    inertia, platform_drag, _ = _morison(f, elements, zero, surge, velocity)
+    inertia, platform_drag, _ = _morison(f, elements, zero, surge, velocity, waves)
     below = np.zeros_like(surge)
     below[rows_t] = y[:, nodes - 1]
     force = (
@@ -149,7 +172,7 @@ def run_numpy(packed, progress=None):
                 y[:, 1:-1] = centre + dt_t * new_tether_velocity
 
                 guess = 1.5 * velocity_half - 0.5 * velocity_previous
-                inertia, platform_drag, drag_slope = _morison(f, elements, t, surge, guess)
+                inertia, platform_drag, drag_slope = _morison(f, elements, t, surge, guess, waves)
                 top = top_drag * np.abs(guess)
                 known = (
                     inertia
