@@ -164,7 +164,8 @@ def random_sea_statistics(ds: xr.Dataset, spinup: float = 0.0, segment_duration:
     slope / std of Y/L in the curved run; ``amplification_vs_straight`` = curved / straight
     restoring-force std; from the transfer function Y/L -> slope of the curved run (Welch):
     ``phase_lead`` at the surge spectrum's peak and ``phase_lead_energy_weighted`` (periods,
-    positive: the restoring force first), ``lag_seconds`` of the cross-correlation (positive: the
+    positive: the restoring force first), ``phase_lead_wave_peak`` at the sea's peak frequency
+    1/Tp, ``lag_seconds`` of the cross-correlation (positive: the
     force first); ``straight_over_curved_surge_std`` and ``..._surge_max``; ``status``.
     """
     from . import statistics
@@ -198,6 +199,12 @@ def random_sea_statistics(ds: xr.Dataset, spinup: float = 0.0, segment_duration:
         transfer = statistics.transfer_function(x, y, dim="time", segment_duration=segment_duration)
         result["phase_lead"] = statistics.phase_lead_at_peak(transfer).drop_vars("frequency", errors="ignore")
         result["phase_lead_energy_weighted"] = statistics.energy_weighted_phase_lead(transfer)
+        # The surge spectrum of a long record may peak at the platform's slow drift, where the
+        # tethers are nearly straight; the lead at the sea's own peak frequency is reported too.
+        wave_peak = 1.0 / ds["sea_peak_period"]
+        at_wave_peak = transfer.phase.sel(frequency=wave_peak, method="nearest")
+        lead = at_wave_peak / (2.0 * np.pi)
+        result["phase_lead_wave_peak"] = (-((-lead + 0.5) % 1.0 - 0.5)).drop_vars("frequency", errors="ignore")
         result["lag_seconds"] = statistics.cross_correlation_lag(x, y, dim="time")
     if "curved" in models and "straight" in models:
         result["amplification_vs_straight"] = summary.restoring_force_std.sel(model="curved", drop=True) / summary.restoring_force_std.sel(
@@ -263,6 +270,7 @@ def ensemble_statistics(per_case: xr.Dataset, capacity=None, fractile: float = 0
         "amplification",
         "amplification_vs_straight",
         "phase_lead",
+        "phase_lead_wave_peak",
         "lag_seconds",
         "straight_over_curved_surge_std",
         "straight_over_curved_surge_max",

@@ -163,6 +163,10 @@ VARIABLES: dict[str, dict] = {
         "units": "1",
         "long_name": "lead of the top slope over Y/L in periods, energy-weighted over frequency; positive: the force peaks first",
     },
+    "phase_lead_wave_peak": {
+        "units": "1",
+        "long_name": "lead of the top slope over Y/L in periods at the sea's peak frequency 1/Tp; positive: the force peaks first",
+    },
     "lag_seconds": {"units": "s", "long_name": "cross-correlation lag of the top slope behind Y/L; positive: the force peaks first"},
     "amplification_vs_straight": {"units": "1", "long_name": "restoring-force standard deviation, curved model / straight model"},
     "straight_over_curved_surge_std": {"units": "1", "long_name": "surge standard deviation, straight model / curved model"},
@@ -229,7 +233,7 @@ VARIABLES: dict[str, dict] = {
 def _ensemble_entries():
     """Names made by analysis.ensemble_statistics from the per-case ones."""
     entries = {}
-    for name in ("amplification", "amplification_vs_straight", "phase_lead", "lag_seconds", "straight_over_curved_surge_std", "straight_over_curved_surge_max"):
+    for name in ("amplification", "amplification_vs_straight", "phase_lead", "phase_lead_wave_peak", "lag_seconds", "straight_over_curved_surge_std", "straight_over_curved_surge_max"):
         base = VARIABLES[name]
         entries[f"{name}_low"] = {"units": base["units"], "long_name": f"lower confidence bound of the ensemble mean of: {base['long_name']}"}
         entries[f"{name}_high"] = {"units": base["units"], "long_name": f"upper confidence bound of the ensemble mean of: {base['long_name']}"}

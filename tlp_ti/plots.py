@@ -122,3 +122,69 @@ def frequency_study(frequency, path, markers: dict | None = None) -> Path:
     axes[0].set_title(f"Prescribed surge a = {amplitude:g} m: where tether curvature matters", fontsize=10)
     figure.tight_layout()
     return _save(figure, path)
+
+
+def _band(axis, x, mean, low, high, colour, label):
+    axis.plot(x, mean, "o-", color=colour, ms=4, label=label)
+    axis.fill_between(x, low, high, color=colour, alpha=0.2, lw=0)
+
+
+def depth_ensemble(ensemble, path, confidence: float = 0.95) -> Path:
+    """Amplification, phase lead and the straight model's surge error against the tether length,
+    ensemble means with bootstrap confidence bands."""
+    plt = _pyplot()
+    length = ensemble.tether_length.values
+    order = np.argsort(length)
+    length = length[order]
+
+    def series(name):
+        return [ensemble[key].values[order] for key in (name, f"{name}_low", f"{name}_high")]
+
+    figure, axes = plt.subplots(3, 1, figsize=(7.5, 9), sharex=True)
+    _band(axes[0], length, *series("amplification"), CURVED_COLOUR, "std(slope) / std(Y/L), curved")
+    _band(axes[0], length, *series("amplification_vs_straight"), "tab:green", "std(restoring force), curved / straight")
+    axes[0].axhline(1.0, color="0.5", lw=0.8, ls="--")
+    axes[0].set_ylabel("amplification")
+    axes[0].legend(fontsize=8)
+    _band(axes[1], length, *series("phase_lead_wave_peak"), CURVED_COLOUR, "at the wave peak frequency 1/Tp")
+    _band(axes[1], length, *series("phase_lead"), "tab:purple", "at the surge spectrum peak")
+    axes[1].set_ylabel("phase lead of the\nrestoring force (periods)")
+    axes[1].legend(fontsize=8)
+    _band(axes[2], length, *series("straight_over_curved_surge_std"), STRAIGHT_COLOUR, "surge std")
+    _band(axes[2], length, *series("straight_over_curved_surge_max"), "tab:red", "largest surge")
+    axes[2].axhline(1.0, color="0.5", lw=0.8, ls="--")
+    axes[2].set_ylabel("straight / curved")
+    axes[2].set_xlabel("tether length L (m)")
+    axes[2].legend(fontsize=8)
+    for axis in axes:
+        axis.grid(alpha=0.3)
+    axes[0].set_title(f"Random sea over water depth: ensemble means, {confidence:.0%} bootstrap bands", fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def extreme_loads(per_case, ensemble, path, capacity: float | None = None) -> Path:
+    """Distribution of the largest restoring force per record, curved against straight: the
+    empirical distribution and the fitted Gumbel law."""
+    import scipy.stats
+
+    plt = _pyplot()
+    figure, axis = plt.subplots(figsize=(7.5, 5))
+    for model, colour in (("curved", CURVED_COLOUR), ("straight", STRAIGHT_COLOUR)):
+        maxima = np.sort(per_case.restoring_force_max.sel(model=model).values)
+        maxima = maxima[np.isfinite(maxima)]
+        empirical = (np.arange(1, maxima.size + 1) - 0.44) / (maxima.size + 0.12)  # Gringorten positions
+        axis.plot(maxima / 1e6, empirical, "o", color=colour, ms=4, label=f"{model}: records")
+        location = float(ensemble.restoring_force_max_gumbel_location.sel(model=model).values.ravel()[0])
+        scale = float(ensemble.restoring_force_max_gumbel_scale.sel(model=model).values.ravel()[0])
+        grid = np.linspace(location - 2 * scale, location + 6 * scale, 200)
+        axis.plot(grid / 1e6, scipy.stats.gumbel_r.cdf(grid, location, scale), color=colour, lw=1.2, label=f"{model}: Gumbel fit")
+    if capacity is not None:
+        axis.axvline(capacity / 1e6, color="0.3", ls=":", lw=1, label=f"capacity {capacity / 1e6:.2f} MN")
+    axis.set_xlabel("largest horizontal tether force at the top connections per record (MN)")
+    axis.set_ylabel("probability of non-exceedance")
+    axis.grid(alpha=0.3)
+    axis.legend(fontsize=8)
+    axis.set_title("Extreme horizontal load at the tether-top connection", fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)

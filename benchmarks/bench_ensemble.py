@@ -1,0 +1,75 @@
+"""Random-sea ensemble in statistics mode: wall time and peak memory, one JSON line.
+
+    python benchmarks/bench_ensemble.py [--cases 1000] [--duration 10800] [--nodes 60] [--engine taichi]
+
+JONSWAP (Hs 12 m, Tp 14 s) sea, a different realization per case, curved and straight models,
+statistics only (no time histories). Reports the wall time of the whole ``simulate`` call, the
+part spent synthesising the waves (FFT) and the peak resident memory of the process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import time
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", type=int, default=1000)
+    parser.add_argument("--duration", type=float, default=10800.0)
+    parser.add_argument("--nodes", type=int, default=60)
+    parser.add_argument("--engine", choices=("taichi", "numpy"), default="taichi")
+    args = parser.parse_args(argv)
+
+    import tlp_ti
+    from tlp_ti import engine
+
+    if args.engine == "taichi":
+        tlp_ti.init()
+    base = tlp_ti.paper_case(
+        **{"sea.spectrum": "jonswap", "sea.significant_height": 12.0, "sea.peak_period": 14.0, "solver.nodes": args.nodes}
+    )
+    cases = [base.with_values({"sea.realization": r}) for r in range(args.cases)]
+    if args.engine == "taichi":
+        # compile for the field sizes outside the timing, as a long campaign would
+        tlp_ti.simulate(cases[:1], duration=10.0, history_interval=0.5, history=False)
+
+    synthesis_seconds = 0.0
+    original = engine._wave_table
+
+    def timed_wave_table(case, duration):
+        nonlocal synthesis_seconds
+        started = time.perf_counter()
+        table = original(case, duration)
+        synthesis_seconds += time.perf_counter() - started
+        return table
+
+    engine._wave_table = timed_wave_table
+    started = time.perf_counter()
+    ds = tlp_ti.simulate(cases, duration=args.duration, history_interval=0.5, history=False, spinup=300.0, engine=args.engine)
+    wall = time.perf_counter() - started
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    steps = int(round(args.duration / float(ds.solver_time_step[0])))
+    print(
+        json.dumps(
+            {
+                "engine": args.engine,
+                "cases": args.cases,
+                "models": 2,
+                "nodes": args.nodes,
+                "duration_s": args.duration,
+                "steps": steps,
+                "wall_s": round(wall, 2),
+                "wave_synthesis_s": round(synthesis_seconds, 2),
+                "peak_memory_bytes": peak,
+                "diverged": int(ds.status.sum()),
+                "node_updates_per_s": (args.nodes - 1) * steps * args.cases / wall,
+            }
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()

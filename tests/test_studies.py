@@ -1,0 +1,57 @@
+"""The random-sea studies, run small: files, figures, and the robust part of their findings."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import tlp_ti
+
+REPOSITORY = Path(__file__).resolve().parents[1]
+
+
+def run_study(name, *arguments):
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.run(
+        [sys.executable, str(REPOSITORY / "studies" / name), *arguments], capture_output=True, text=True, env=environment, timeout=600
+    )
+
+
+def test_depth_ensemble_small(tmp_path):
+    done = run_study(
+        "depth_ensemble.py", "-o", str(tmp_path), "--lengths", "300", "1200", "--realizations", "3", "--duration", "900", "--spinup", "200"
+    )
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["depth_cases.nc", "depth_ensemble.nc", "depth_summary.md", "fig_depth.png"]
+    ensemble = tlp_ti.open_results(tmp_path / "depth_ensemble.nc")
+    assert ensemble.tether_length.values.tolist() == [300.0, 1200.0]
+    assert ensemble.realizations.values.tolist() == [3, 3]
+    # deeper water, more curvature: the restoring force grows against the straight model's
+    assert float(ensemble.amplification_vs_straight[1]) > float(ensemble.amplification_vs_straight[0])
+    assert np.all(ensemble.amplification_low <= ensemble.amplification) and np.all(ensemble.amplification <= ensemble.amplification_high)
+    assert "| 1200 |" in done.stdout
+
+
+def test_random_sea_reliability_small(tmp_path):
+    done = run_study("random_sea_reliability.py", "-o", str(tmp_path), "--realizations", "5", "--duration", "900", "--spinup", "200")
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "fig_extreme_loads.png",
+        "reliability.nc",
+        "reliability_cases.nc",
+        "reliability_summary.md",
+    ]
+    result = tlp_ti.open_results(tmp_path / "reliability.nc")
+    curved = float(result.restoring_force_max_most_probable_maximum.sel(model="curved").values.ravel()[0])
+    straight = float(result.restoring_force_max_most_probable_maximum.sel(model="straight").values.ravel()[0])
+    assert curved > straight  # the curved tethers load the connection more
+    assert "needs" in done.stdout and "x the capacity" in done.stdout
+
+
+def test_reliability_refuses_a_bad_probability(tmp_path):
+    done = run_study("random_sea_reliability.py", "-o", str(tmp_path / "out"), "--probability", "1.5")
+    assert done.returncode == 2
+    assert "--probability must be in (0, 1)" in done.stderr
+    assert not (tmp_path / "out").exists()
