@@ -33,8 +33,9 @@ def main(argv=None):
     )
     cases = [base.with_values({"sea.realization": r}) for r in range(args.cases)]
     if args.engine == "taichi":
-        # compile for the field sizes outside the timing, as a long campaign would
-        tlp_ti.simulate(cases[:1], duration=10.0, history_interval=0.5, history=False)
+        # Compile for the field sizes outside the timing, as a long campaign would: a short run of
+        # all cases makes fields for the whole batch, which every later sub-batch fits.
+        tlp_ti.simulate(cases, duration=10.0, history_interval=0.5, history=False)
 
     synthesis_seconds = 0.0
     original = engine._wave_table

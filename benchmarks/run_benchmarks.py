@@ -1,11 +1,14 @@
-"""Run the engine benchmarks side by side and write benchmarks/RESULTS.md.
+"""Run the benchmarks side by side and write their sections of benchmarks/RESULTS.md.
 
-    python benchmarks/run_benchmarks.py [--repeats 3] [--cases 2000] [--nodes 60] [--duration 300]
+    python benchmarks/run_benchmarks.py --suite engine [--repeats 3] [--cases 2000] [--nodes 60] [--duration 300]
+    python benchmarks/run_benchmarks.py --suite ensemble [--repeats 3]
 
 Each measurement is a fresh process (one engine per process). Taichi and numpy runs alternate,
 so that both see the same machine load; the report gives medians and the ratio of medians.
-Compile time is measured twice: with an empty Taichi offline cache (first process) and with the
-cache that process left (second process).
+Engine suite: compile time is measured twice, with an empty Taichi offline cache (first process)
+and with the cache that process left (second process). Ensemble suite: 1000 cases x 3 h of
+JONSWAP sea, both models, statistics only, against the targets (120 s, 2 GB), and Taichi against
+numpy on the same sea for 1000 cases x 15 min.
 """
 
 from __future__ import annotations
@@ -51,14 +54,76 @@ def cpu_name() -> str:
     return platform.processor() or platform.machine()
 
 
+def measure_ensemble(engine: str, cases: int, duration: float) -> dict:
+    command = [sys.executable, str(HERE / "bench_ensemble.py"), "--engine", engine, "--cases", str(cases), "--duration", str(duration)]
+    done = subprocess.run(command, capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def write_section(path: Path, name: str, lines: list[str]):
+    """Replace the section between this suite's markers in RESULTS.md (other sections stay)."""
+    begin, end = f"<!-- {name}: begin -->", f"<!-- {name}: end -->"
+    text = path.read_text() if path.exists() else "# Benchmark results\n"
+    block = "\n".join([begin, *lines, end])
+    if begin in text and end in text:
+        text = text[: text.index(begin)] + block + text[text.index(end) + len(end) :]
+    else:
+        text = text.rstrip("\n") + "\n\n" + block + "\n"
+    path.write_text(text)
+
+
+def ensemble_suite(args):
+    today = datetime.date.today().isoformat()
+    target = [measure_ensemble("taichi", 1000, 10800.0) for _ in range(args.repeats)]
+    for run in target:
+        print(run, flush=True)
+    pairs = []
+    for _ in range(args.repeats):
+        pairs.append((measure_ensemble("taichi", 1000, 900.0), measure_ensemble("numpy", 1000, 900.0)))
+        print(*pairs[-1], sep="\n", flush=True)
+    wall = statistics.median(r["wall_s"] for r in target)
+    memory = statistics.median(r["peak_memory_bytes"] for r in target) / 2**30
+    synthesis = statistics.median(r["wave_synthesis_s"] for r in target)
+    taichi_wall = statistics.median(p[0]["wall_s"] for p in pairs)
+    numpy_wall = statistics.median(p[1]["wall_s"] for p in pairs)
+    lines = [
+        "## Random-sea ensemble (`benchmarks/bench_ensemble.py`)",
+        "",
+        f"Measured {today} on {cpu_name()}, {os.cpu_count()} cores. JONSWAP Hs 12 m, Tp 14 s, one realization per case, "
+        "curved and straight models, 60 segments, statistics only (history_interval 0.5 s, statistics after 300 s), "
+        f"Taichi CPU f64. Medians of {args.repeats} runs, each a fresh process; the kernels were compiled before the timing.",
+        "",
+        "| run | wall (s), median | peak memory (GiB), median | wave synthesis (s) | all walls (s) |",
+        "| --- | --- | --- | --- | --- |",
+        f"| taichi, 1000 cases x 3 h | {wall:.1f} | {memory:.2f} | {synthesis:.1f} | "
+        + ", ".join(f"{r['wall_s']:.1f}" for r in target)
+        + " |",
+        f"| taichi, 1000 cases x 15 min | {taichi_wall:.1f} | {statistics.median(p[0]['peak_memory_bytes'] for p in pairs) / 2**30:.2f} | "
+        f"{statistics.median(p[0]['wave_synthesis_s'] for p in pairs):.1f} | " + ", ".join(f"{p[0]['wall_s']:.1f}" for p in pairs) + " |",
+        f"| numpy, 1000 cases x 15 min, same sea | {numpy_wall:.1f} | {statistics.median(p[1]['peak_memory_bytes'] for p in pairs) / 2**30:.2f} | "
+        f"{statistics.median(p[1]['wave_synthesis_s'] for p in pairs):.1f} | " + ", ".join(f"{p[1]['wall_s']:.1f}" for p in pairs) + " |",
+        "",
+        f"Targets for 1000 cases x 3 h: <= 120 s wall and <= 2 GB peak memory: "
+        f"{'met' if wall <= 120 and memory * 2**30 <= 2e9 else 'NOT met'} ({wall:.1f} s, {memory * 2**30 / 1e9:.2f} GB). "
+        f"The wave synthesis (FFT of every case's sea) takes {100 * synthesis / wall:.0f} % of the run. "
+        f"Taichi / numpy on the same sea: {numpy_wall / taichi_wall:.1f}x (ratio of median walls).",
+        "",
+    ]
+    write_section(Path(args.output), "ensemble", lines)
+    print(f"wrote {args.output}")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--suite", choices=("engine", "ensemble"), default="engine")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--cases", type=int, default=2000)
     parser.add_argument("--nodes", type=int, default=60)
     parser.add_argument("--duration", type=float, default=300.0)
     parser.add_argument("--output", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
+    if args.suite == "ensemble":
+        return ensemble_suite(args)
 
     with tempfile.TemporaryDirectory() as cache:
         environment = dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=cache)
@@ -75,8 +140,6 @@ def main(argv=None):
     today = datetime.date.today().isoformat()
     run = taichi_runs[0]
     lines = [
-        "# Benchmark results",
-        "",
         f"Measured {today} on {cpu_name()}, {os.cpu_count()} cores, Python {run['python']}, "
         f"Taichi 1.7.4 (CPU, f64), numpy {__import__('numpy').__version__}. Command: "
         f"`python benchmarks/run_benchmarks.py --repeats {args.repeats} --cases {args.cases} --nodes {args.nodes} "
@@ -111,7 +174,7 @@ def main(argv=None):
         "CUDA: no GPU machine was lent for this measurement; CI and these figures are CPU only.",
         "",
     ]
-    Path(args.output).write_text("\n".join(line for line in lines if line is not None) + "\n")
+    write_section(Path(args.output), "engine", [line for line in lines if line is not None])
     print(f"wrote {args.output}")
 
 

@@ -77,3 +77,18 @@ def test_ensemble_extremes_and_confidence_intervals(ensemble):
     assert float(result.restoring_force_max_fractile_maximum.sel(model="curved")[0]) > float(maxima[0])
     for name in result.data_vars:
         assert result[name].attrs["long_name"], name
+
+
+def test_surge_to_slope_transfer_function(ensemble):
+    from tlp_ti.analysis import surge_to_slope_transfer
+
+    statistics, per_case = ensemble
+    transfer = surge_to_slope_transfer(statistics)
+    assert set(transfer.data_vars) >= {"gain", "phase", "coherence"}
+    assert transfer.gain.dims == ("case", "frequency")
+    # at the sea's peak frequency the slope follows the surge coherently, amplified, and leads it
+    peak = transfer.sel(frequency=1 / 14.0, method="nearest")
+    assert np.all(peak.coherence > 0.9)
+    assert np.all(peak.phase > 0)
+    deep = peak.isel(case=slice(4, None))
+    assert np.all(deep.gain > 1.5)

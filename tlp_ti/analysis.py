@@ -217,6 +217,23 @@ def random_sea_statistics(ds: xr.Dataset, spinup: float = 0.0, segment_duration:
     return _with_attributes(result)
 
 
+def surge_to_slope_transfer(ds: xr.Dataset, model: str = "curved", spinup: float = 0.0, segment_duration: float | None = None) -> xr.Dataset:
+    """Transfer function from Y/L to the top slope of ``model`` per case (Welch): ``gain``,
+    ``phase`` (positive: the slope, hence the restoring force, leads), ``coherence`` and both
+    spectra against ``frequency``; from a statistics-mode run's decimated series or from
+    histories after ``spinup``."""
+    from . import statistics
+
+    if "surge_series" in ds:
+        surge = ds["surge_series"].rename(spectral_time="time")
+        slope = ds["top_slope_series"].rename(spectral_time="time")
+    else:
+        surge = ds["surge"].sel(time=slice(spinup, None))
+        slope = ds["top_slope"].sel(time=slice(spinup, None))
+    x = (surge / ds["tether_length"]).sel(model=model, drop=True)
+    return statistics.transfer_function(x, slope.sel(model=model, drop=True), dim="time", segment_duration=segment_duration)
+
+
 def parameter_combinations(ds: xr.Dataset):
     """Group cases that differ only in their realization: returns (combination index per case,
     Dataset of the varying parameters per combination)."""
