@@ -201,7 +201,7 @@ def random_sea_statistics(ds: xr.Dataset, spinup: float = 0.0, segment_duration:
         result["phase_lead_energy_weighted"] = statistics.energy_weighted_phase_lead(transfer)
         # The surge spectrum of a long record may peak at the platform's slow drift, where the
         # tethers are nearly straight; the lead at the sea's own peak frequency is reported too.
-        wave_peak = 1.0 / ds["sea_peak_period"]
+        wave_peak = 1.0 / xr.where(ds["sea_spectrum"] == "regular", ds["sea_wave_period"], ds["sea_peak_period"])
         at_wave_peak = transfer.phase.sel(frequency=wave_peak, method="nearest")
         lead = at_wave_peak / (2.0 * np.pi)
         result["phase_lead_wave_peak"] = (-((-lead + 0.5) % 1.0 - 0.5)).drop_vars("frequency", errors="ignore")

@@ -62,6 +62,23 @@ def _parser() -> argparse.ArgumentParser:
         "--set output.analysis_window=[180,270] (sections tether, platform, sea, current, motion, solver, output; repeatable)",
     )
     paper.add_argument("--arch", default="cpu", help="cpu, cuda or auto")
+
+    run = commands.add_parser("run", help="run a campaign file (TOML) into OUTDIR, resuming what is done")
+    run.add_argument("file", help="campaign file, e.g. studies/depth_sweep.toml")
+    run.add_argument("-o", "--output", required=True, help="output folder: chunks/, manifest.json, results.nc")
+    run.add_argument("--chunk-size", type=int, default=50, help="cases per chunk (one Taichi batch, one Dask task)")
+    where = run.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, help="start a local Dask cluster of N worker processes")
+    where.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    run.add_argument("--fresh", action="store_true", help="discard the folder's results and start over")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    status = commands.add_parser("status", help="what a campaign folder holds")
+    status.add_argument("folder")
+
+    report = commands.add_parser("report", help="figures and a markdown summary of a finished campaign")
+    report.add_argument("folder")
+    report.add_argument("--capacity", type=float, help="connection capacity (N) for exceedance probabilities")
     return parser
 
 
@@ -93,20 +110,72 @@ def run_paper(args) -> int:
     return 0
 
 
+def run_campaign_command(args) -> int:
+    from .campaign import load_campaign, run_campaign
+
+    campaign = load_campaign(args.file)
+    try:
+        results = run_campaign(
+            campaign,
+            args.output,
+            chunk_size=args.chunk_size,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            fresh=args.fresh,
+            progress=not args.no_progress,
+        )
+    except KeyboardInterrupt:
+        from .campaign import campaign_status
+
+        print("\ntlp-ti: interrupted; finished chunks are kept, run the same command again to continue", file=sys.stderr)
+        try:
+            print(campaign_status(args.output), file=sys.stderr)
+        except (OSError, ValueError):
+            pass
+        return 130
+    print(f"wrote {results} ({campaign.n_cases} cases)")
+    return 0
+
+
+def status_command(args) -> int:
+    from .campaign import campaign_status
+
+    print(campaign_status(args.folder))
+    return 0
+
+
+def report_command(args) -> int:
+    from pathlib import Path
+
+    from .campaign import RESULTS
+    from .dataset import open_results
+    from .report import make_report
+
+    path = Path(args.folder) / RESULTS
+    if not path.exists():
+        raise FileNotFoundError(f"{path} not found: run the campaign to the end first (tlp-ti status {args.folder})")
+    if args.capacity is not None and not (math.isfinite(args.capacity) and args.capacity > 0):
+        raise ParameterError("--capacity", args.capacity, "> 0 N")
+    written = make_report(open_results(path), Path(args.folder), capacity=args.capacity)
+    for item in written.values():
+        print(f"wrote {item}")
+    return 0
+
+
 def main(argv=None) -> int:
+    from .campaign import CampaignError
+
     parser = _parser()
     args = parser.parse_args(argv)
+    commands = {"paper": run_paper, "run": run_campaign_command, "status": status_command, "report": report_command}
     try:
-        if args.command == "paper":
-            return run_paper(args)
-    except ParameterError as error:
+        return commands[args.command](args)
+    except (ParameterError, CampaignError) as error:
         print(f"tlp-ti: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as error:
         print(f"tlp-ti: error: {error}", file=sys.stderr)
         return 1
-    parser.error(f"unknown command {args.command!r}")
-    return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

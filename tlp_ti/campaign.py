@@ -1,0 +1,525 @@
+"""Parametric campaigns: a TOML file -> cases -> chunks -> NetCDF, resumable, serial or on Dask.
+
+File layout: sections ``campaign``, ``platform``, ``tether``, ``sea``, ``current``, ``motion``,
+``solver``, ``output`` with the dotted names of ``--set`` (``tether.length``, ``sea.peak_period``).
+Any case parameter may be
+
+* a scalar: every case takes it;
+* a list: a sweep; all sweeps multiply (file order, the last one varying fastest), except those
+  grouped by ``campaign.zip = [["tether.length", "tether.tension"], ...]``, which advance together;
+* a table ``{distribution = "uniform", low, high}``, ``{distribution = "normal", mean, std}`` or
+  ``{distribution = "lognormal", median, sigma}`` (sigma of the logarithm): drawn per case.
+
+``sea.realizations = N`` runs N random seas per combination (innermost): case r of a combination
+has ``sea.realization = r`` and ``sea.seed = campaign.seed``, so every combination sees the same N
+seas. Keys left out take the paper's values (``tlp_ti.paper_case``).
+
+Naming rule: a swept or sampled key ``section.name`` becomes the case coordinate
+``section_name`` (``tether_length``, ``sea_peak_period``, ``sea_realization``,
+``tether_drag_coefficient``); the results' attribute ``swept_keys`` lists them. Each case also
+has a ``seed``: the integer from which its sampled values are drawn
+(``SeedSequence([campaign.seed, case number])``), so any case can be recomputed alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import itertools
+import json
+import math
+import os
+import shutil
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .case import MODELS, Case, paper_case
+from .errors import ParameterError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python 3.10 only
+    import tomli as tomllib
+
+CASE_SECTIONS = ("platform", "tether", "sea", "current", "motion", "solver")
+SECTIONS = ("campaign",) + CASE_SECTIONS + ("output",)
+CAMPAIGN_KEYS = ("name", "seed", "models", "duration", "spinup", "zip")
+OUTPUT_KEYS = ("history_interval", "spectral_interval")
+DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("median", "sigma")}
+# Output sampling when the file asks for statistics only.
+STATISTICS_INTERVAL = 0.5
+MANIFEST = "manifest.json"
+RESULTS = "results.nc"
+CHUNKS = "chunks"
+
+
+class CampaignError(ValueError):
+    """Bad campaign input: names the file, the key and the reason."""
+
+    def __init__(self, file, key: str, reason: str):
+        self.file, self.key, self.reason = str(file), key, reason
+        super().__init__(f"{file}: {key}: {reason}")
+
+
+def _case_keys() -> list[str]:
+    case = Case()
+    keys = []
+    for section in CASE_SECTIONS:
+        if section == "platform":
+            keys += ["platform.preset", "platform.mass", "platform.slices_per_column"]
+            continue
+        keys += [f"{section}.{f.name}" for f in dataclasses.fields(getattr(case, section))]
+    keys.append("sea.realizations")
+    return keys
+
+
+CASE_KEYS = _case_keys()
+ALL_KEYS = [f"campaign.{k}" for k in CAMPAIGN_KEYS] + CASE_KEYS + [f"output.{k}" for k in OUTPUT_KEYS]
+
+
+@dataclass
+class Campaign:
+    """A parsed, validated campaign file."""
+
+    file: str
+    text: str
+    name: str
+    seed: int
+    models: tuple
+    duration: float
+    spinup: float
+    history_interval: float | None
+    spectral_interval: float
+    fixed: dict = field(default_factory=dict)  # dotted key -> value
+    axes: list = field(default_factory=list)  # [(keys tuple, list of value tuples)]
+    sampled: dict = field(default_factory=dict)  # dotted key -> distribution table
+    realizations: int = 1
+
+    @property
+    def n_combinations(self) -> int:
+        return math.prod(len(values) for _, values in self.axes)
+
+    @property
+    def n_cases(self) -> int:
+        return self.n_combinations * self.realizations
+
+    @property
+    def swept_keys(self) -> list[str]:
+        keys = [key for group, _ in self.axes for key in group] + list(self.sampled)
+        if self.realizations > 1:
+            keys.append("sea.realization")
+        return keys
+
+    @property
+    def identity(self) -> str:
+        """A digest of what the results depend on: the file's content and the run settings."""
+        return hashlib.sha256(self.text.encode()).hexdigest()
+
+    def case_values(self, index: int) -> tuple[dict, int]:
+        """Dotted values and the sampling seed of case ``index`` (without building the Case)."""
+        if not 0 <= index < self.n_cases:
+            raise IndexError(index)
+        combination, realization = divmod(index, self.realizations)
+        values = dict(self.fixed)
+        sizes = [len(v) for _, v in self.axes]
+        for (keys, choices), position in zip(self.axes, np.unravel_index(combination, sizes) if sizes else ()):
+            values.update(zip(keys, choices[int(position)]))
+        seed = int(np.random.SeedSequence([self.seed, index]).generate_state(1)[0])
+        rng = np.random.default_rng(seed)
+        for key in sorted(self.sampled):
+            values[key] = _draw(rng, self.sampled[key])
+        if values.get("sea.spectrum", "regular") != "regular" or "sea.realizations" in self.fixed:
+            values["sea.seed"] = self.seed
+            values["sea.realization"] = realization
+        values.pop("sea.realizations", None)
+        return values, seed
+
+    def case(self, index: int) -> tuple[Case, int]:
+        values, seed = self.case_values(index)
+        try:
+            return paper_case().with_values(values), seed
+        except ParameterError as error:
+            raise CampaignError(self.file, error.key, f"must be {error.requirement}, got {error.value!r}") from None
+
+
+def _draw(rng, table):
+    kind = table["distribution"]
+    if kind == "uniform":
+        return float(rng.uniform(table["low"], table["high"]))
+    if kind == "normal":
+        return float(rng.normal(table["mean"], table["std"]))
+    return float(table["median"] * np.exp(table["sigma"] * rng.standard_normal()))
+
+
+def _did_you_mean(key: str) -> str:
+    close = difflib.get_close_matches(key, ALL_KEYS, n=1, cutoff=0.6)
+    return f" (did you mean {close[0]}?)" if close else ""
+
+
+def load_campaign(path) -> Campaign:
+    """Read and validate a campaign file; every case is built once, so a bad value anywhere in a
+    sweep is reported before anything runs."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise CampaignError(path, "file", f"cannot be read ({error.strerror or error})") from None
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise CampaignError(path, "file", f"is not valid TOML ({error})") from None
+    return parse_campaign(document, file=str(path), text=text)
+
+
+def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = None) -> Campaign:
+    text = text if text is not None else json.dumps(document, sort_keys=True)
+    flat: dict[str, object] = {}
+    for section, body in document.items():
+        if section not in SECTIONS:
+            raise CampaignError(file, section, "is not a section; sections are " + ", ".join(SECTIONS) + _did_you_mean(section))
+        if not isinstance(body, dict):
+            raise CampaignError(file, section, "must be a table ([section])")
+        for name, value in body.items():
+            key = f"{section}.{name}"
+            if key not in ALL_KEYS:
+                raise CampaignError(file, key, "is not a known key" + _did_you_mean(key))
+            flat[key] = value
+
+    def setting(name, default, kind, check):
+        key = f"campaign.{name}"
+        value = flat.pop(key, default)
+        if isinstance(value, bool) or not isinstance(value, kind) or not check(value):
+            raise CampaignError(file, key, f"must be {check.__doc__}, got {value!r}")
+        return value
+
+    def positive(v):
+        """a number > 0"""
+        return math.isfinite(v) and v > 0
+
+    def non_negative_integer(v):
+        """an integer >= 0"""
+        return v >= 0
+
+    def text_value(v):
+        """a non-empty string"""
+        return bool(v.strip())
+
+    name = setting("name", Path(file).stem, str, text_value)
+    seed = setting("seed", 0, int, non_negative_integer)
+    duration = float(setting("duration", 3600.0, (int, float), positive))
+    spinup = float(setting("spinup", 0.0, (int, float), lambda v: math.isfinite(v) and 0 <= v < duration))
+    models = flat.pop("campaign.models", ["curved", "straight"])
+    if isinstance(models, str):
+        models = [models]
+    if not isinstance(models, list) or not models or any(m not in MODELS for m in models) or len(set(models)) != len(models):
+        raise CampaignError(file, "campaign.models", f"must be a non-empty list of distinct models from {', '.join(MODELS)}, got {models!r}")
+    zipped = flat.pop("campaign.zip", [])
+    if not isinstance(zipped, list) or any(not isinstance(g, list) or len(g) < 2 for g in zipped):
+        raise CampaignError(file, "campaign.zip", f"must be a list of lists of at least two keys, got {zipped!r}")
+
+    history_interval = flat.pop("output.history_interval", None)
+    spectral_interval = flat.pop("output.spectral_interval", 1.0)
+    for key, value in (("output.history_interval", history_interval), ("output.spectral_interval", spectral_interval)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not positive(value)):
+            raise CampaignError(file, key, f"must be a number > 0 s, got {value!r}")
+    if history_interval is not None and history_interval > duration:
+        raise CampaignError(file, "output.history_interval", f"must be <= campaign.duration = {duration:g} s, got {history_interval!r}")
+
+    realizations = flat.pop("sea.realizations", 1)
+    if isinstance(realizations, bool) or not isinstance(realizations, int) or realizations < 1:
+        raise CampaignError(file, "sea.realizations", f"must be an integer >= 1, got {realizations!r}")
+
+    campaign = Campaign(
+        file=file,
+        text=text,
+        name=name,
+        seed=seed,
+        models=tuple(models),
+        duration=duration,
+        spinup=spinup,
+        history_interval=None if history_interval is None else float(history_interval),
+        spectral_interval=float(spectral_interval),
+        realizations=realizations,
+    )
+    in_zip = {}
+    for group_index, group in enumerate(zipped):
+        for key in group:
+            if key not in CASE_KEYS:
+                raise CampaignError(file, "campaign.zip", f"names {key!r}, not a case parameter" + _did_you_mean(str(key)))
+            if not isinstance(flat.get(key), list):
+                raise CampaignError(file, key, "is zipped in campaign.zip, so it must be a list")
+            in_zip[key] = group_index
+    for group in zipped:
+        lengths = {len(flat[key]) for key in group}
+        if len(lengths) != 1:
+            raise CampaignError(file, "campaign.zip", f"zips lists of different lengths: " + ", ".join(f"{k} ({len(flat[k])})" for k in group))
+    added_groups = set()
+    for key, value in flat.items():
+        if isinstance(value, dict):
+            campaign.sampled[key] = _check_distribution(file, key, value)
+        elif isinstance(value, list) and key != "sea.spectrum_table":
+            if not value:
+                raise CampaignError(file, key, "is an empty sweep: give at least one value")
+            if key in in_zip:
+                group_index = in_zip[key]
+                if group_index not in added_groups:
+                    group = zipped[group_index]
+                    campaign.axes.append((tuple(group), list(zip(*(flat[k] for k in group)))))
+                    added_groups.add(group_index)
+            else:
+                campaign.axes.append(((key,), [(v,) for v in value]))
+        else:
+            campaign.fixed[key] = value
+    if realizations > 1:
+        campaign.fixed["sea.realizations"] = realizations
+    for index in range(campaign.n_cases):
+        campaign.case(index)
+    return campaign
+
+
+def _check_distribution(file, key, table):
+    kind = table.get("distribution")
+    if kind not in DISTRIBUTIONS:
+        raise CampaignError(file, key, f"distribution must be one of {', '.join(DISTRIBUTIONS)}, got {kind!r}")
+    names = DISTRIBUTIONS[kind]
+    extra = set(table) - {"distribution", *names}
+    if extra:
+        raise CampaignError(file, key, f"{kind} distribution takes {', '.join(names)}; unknown {', '.join(sorted(extra))}")
+    for name in names:
+        value = table.get(name)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise CampaignError(file, f"{key}.{name}", f"must be a finite number, got {value!r}")
+    if kind == "uniform" and not table["low"] < table["high"]:
+        raise CampaignError(file, key, f"uniform distribution needs low < high, got low = {table['low']!r}, high = {table['high']!r}")
+    if kind in ("normal", "lognormal") and not table[names[1]] > 0:
+        raise CampaignError(file, f"{key}.{names[1]}", f"must be > 0, got {table[names[1]]!r}")
+    if kind == "lognormal" and not table["median"] > 0:
+        raise CampaignError(file, f"{key}.median", f"must be > 0, got {table['median']!r}")
+    return dict(table)
+
+
+# Running -----------------------------------------------------------------------------------
+def chunk_ranges(n_cases: int, chunk_size: int) -> list[tuple[int, int]]:
+    return [(start, min(start + chunk_size, n_cases)) for start in range(0, n_cases, chunk_size)]
+
+
+def run_chunk(campaign: Campaign, start: int, stop: int, threads: int | None = None):
+    """Simulate cases [start, stop) and return their Dataset (statistics per case and model,
+    the random-sea statistics per case, and histories if the campaign asks for them). Starts
+    Taichi in this process on first use: once per Dask worker."""
+    from . import init
+    from .analysis import random_sea_statistics
+    from .engine import simulate
+
+    init(arch="cpu", threads=threads)
+    built = [campaign.case(index) for index in range(start, stop)]
+    cases = [case for case, _ in built]
+    history = campaign.history_interval is not None
+    interval = campaign.history_interval if history else STATISTICS_INTERVAL
+    ds = simulate(
+        cases,
+        duration=campaign.duration,
+        models=campaign.models,
+        history_interval=interval,
+        history=history,
+        spinup=campaign.spinup,
+        spectral_interval=max(campaign.spectral_interval, interval),
+    )
+    per_case = random_sea_statistics(ds, spinup=campaign.spinup)
+    ds = ds.merge(per_case[[name for name in per_case.data_vars if name not in ds]])
+    ds = ds.assign_coords(case=np.arange(start, stop, dtype=np.int64), seed=("case", np.array([s for _, s in built], dtype=np.int64)))
+    ds["seed"].attrs.update({"units": "1", "long_name": "seed of the case's sampled parameters: SeedSequence([campaign seed, case])"})
+    return ds.load()
+
+
+def _atomic_json(path: Path, content: dict):
+    from .dataset import atomic_output
+
+    with atomic_output(path) as temporary:
+        with open(temporary, "w") as handle:
+            json.dump(content, handle, indent=1)
+
+
+def read_manifest(folder) -> dict | None:
+    path = Path(folder) / MANIFEST
+    if not path.exists():
+        return None
+    return json.loads(path.read_text())
+
+
+def _prepare_folder(folder: Path, campaign: Campaign, chunk_size: int, fresh: bool) -> dict:
+    """Create or reuse the output folder and its manifest; refuse a manifest of another file."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".tlp-ti-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as error:
+        raise OSError(f"output folder {str(folder)!r} cannot be written: {error.strerror or error}") from None
+    manifest = read_manifest(folder)
+    if manifest is not None and fresh:
+        shutil.rmtree(folder / CHUNKS, ignore_errors=True)
+        for name in (MANIFEST, RESULTS):
+            (folder / name).unlink(missing_ok=True)
+        manifest = None
+    if manifest is not None:
+        if manifest["identity"] != campaign.identity:
+            raise CampaignError(
+                campaign.file,
+                "file",
+                f"differs from the one that started {folder} (campaign {manifest['campaign']!r}); "
+                "rerun with --fresh to discard its results and start over",
+            )
+        if manifest["chunk_size"] != chunk_size:
+            raise CampaignError(
+                campaign.file,
+                "--chunk-size",
+                f"{chunk_size} differs from the {manifest['chunk_size']} that {folder} was started with; keep it or use --fresh",
+            )
+        return manifest
+    ranges = chunk_ranges(campaign.n_cases, chunk_size)
+    manifest = {
+        "campaign": campaign.name,
+        "file": str(campaign.file),
+        "identity": campaign.identity,
+        "cases": campaign.n_cases,
+        "chunk_size": chunk_size,
+        "chunks": [{"file": f"{CHUNKS}/chunk-{i:05d}.nc", "start": a, "stop": b, "done": False} for i, (a, b) in enumerate(ranges)],
+    }
+    (folder / CHUNKS).mkdir(exist_ok=True)
+    _atomic_json(folder / MANIFEST, manifest)
+    return manifest
+
+
+def _pending(folder: Path, manifest: dict) -> list[int]:
+    return [i for i, chunk in enumerate(manifest["chunks"]) if not (chunk["done"] and (folder / chunk["file"]).exists())]
+
+
+def _finish_chunk(folder: Path, manifest: dict, index: int, ds, campaign: Campaign):
+    from .dataset import write_netcdf
+
+    ds.attrs.update({"campaign_name": campaign.name, "swept_keys": _coordinate_names(campaign.swept_keys)})
+    write_netcdf(ds, folder / manifest["chunks"][index]["file"])
+    manifest["chunks"][index]["done"] = True
+    _atomic_json(folder / MANIFEST, manifest)
+
+
+def _coordinate_names(keys) -> list[str]:
+    return [key.replace(".", "_") for key in keys]
+
+
+def run_campaign(
+    campaign: Campaign,
+    folder,
+    chunk_size: int = 50,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    fresh: bool = False,
+    progress: bool = True,
+    chunk_runner=None,
+) -> Path:
+    """Run every chunk not yet done, then merge them into ``folder/results.nc``.
+
+    Serial by default; ``workers`` starts a dask.distributed LocalCluster of that many worker
+    processes (one thread each, Taichi started once per worker), ``scheduler`` uses an existing
+    cluster. A chunk is written (to a temporary name, then renamed) and marked done in the
+    manifest as soon as it finishes, so an interrupted run resumes where it stopped."""
+    from tqdm import tqdm
+
+    folder = Path(folder)
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise CampaignError(campaign.file, "--chunk-size", f"must be an integer >= 1, got {chunk_size!r}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise CampaignError(campaign.file, "--workers", f"must be an integer >= 1, got {workers!r}")
+    runner = chunk_runner or run_chunk
+    manifest = _prepare_folder(folder, campaign, chunk_size, fresh)
+    pending = _pending(folder, manifest)
+    done_cases = campaign.n_cases - sum(manifest["chunks"][i]["stop"] - manifest["chunks"][i]["start"] for i in pending)
+    bar = tqdm(total=campaign.n_cases, initial=done_cases, unit="case", disable=not progress, desc=campaign.name, smoothing=0.1)
+    try:
+        if pending and workers is None and scheduler is None:
+            for index in pending:
+                chunk = manifest["chunks"][index]
+                ds = runner(campaign, chunk["start"], chunk["stop"])
+                _finish_chunk(folder, manifest, index, ds, campaign)
+                bar.update(chunk["stop"] - chunk["start"])
+        elif pending:
+            _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner, bar)
+    finally:
+        bar.close()
+    return merge_chunks(folder, campaign)
+
+
+def _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner, bar):
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is None:
+        # Worker processes are spawned, never forked: a child forked after ti.init hangs.
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    client = Client(cluster if cluster is not None else scheduler)
+    threads = max(1, (os.cpu_count() or 1) // workers) if workers else None
+    try:
+        futures = {}
+        for index in pending:
+            chunk = manifest["chunks"][index]
+            future = client.submit(runner, campaign, chunk["start"], chunk["stop"], threads, key=f"{campaign.name}-chunk-{index}-{campaign.identity[:12]}", pure=False)
+            futures[future] = index
+        for future in as_completed(futures):
+            index = futures[future]
+            chunk = manifest["chunks"][index]
+            _finish_chunk(folder, manifest, index, future.result(), campaign)
+            bar.update(chunk["stop"] - chunk["start"])
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def merge_chunks(folder, campaign: Campaign | None = None) -> Path:
+    """Concatenate the chunk files along ``case`` into ``results.nc``."""
+    import xarray as xr
+
+    from .dataset import write_netcdf
+
+    folder = Path(folder)
+    manifest = read_manifest(folder)
+    parts = []
+    for chunk in manifest["chunks"]:
+        with xr.open_dataset(folder / chunk["file"], engine="netcdf4") as part:
+            parts.append(part.load())
+    merged = xr.concat(parts, dim="case", data_vars="minimal", coords="minimal", compat="override", join="outer")
+    merged.attrs = dict(parts[0].attrs)
+    merged.attrs["wall_seconds"] = float(sum(p.attrs.get("wall_seconds", 0.0) for p in parts))
+    if campaign is not None:
+        merged.attrs["campaign_file"] = campaign.text
+    from .dataset import _summarise_solver
+
+    return write_netcdf(_summarise_solver(merged), folder / RESULTS)
+
+
+def campaign_status(folder) -> str:
+    folder = Path(folder)
+    manifest = read_manifest(folder)
+    if manifest is None:
+        raise FileNotFoundError(f"{folder} holds no campaign ({MANIFEST} not found)")
+    pending = set(_pending(folder, manifest))
+    chunks = manifest["chunks"]
+    done = [c for i, c in enumerate(chunks) if i not in pending]
+    cases_done = sum(c["stop"] - c["start"] for c in done)
+    lines = [
+        f"campaign {manifest['campaign']!r} from {manifest['file']}",
+        f"chunks done: {len(done)} of {len(chunks)} ({cases_done} of {manifest['cases']} cases, chunk size {manifest['chunk_size']})",
+    ]
+    if pending:
+        lines.append("pending chunks: " + ", ".join(str(i) for i in sorted(pending)))
+    lines.append(f"{RESULTS}: " + ("written" if (folder / RESULTS).exists() and not pending else "not yet written"))
+    return "\n".join(lines)

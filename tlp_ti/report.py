@@ -1,0 +1,522 @@
+"""A campaign report: one figure per swept parameter, the extreme-load figure and ``report.md``.
+
+    results = tlp_ti.open_results("results.nc")
+    paths = make_report(results, "report", capacity=8e6)
+
+Every statistic pools the cases of a campaign: the response for one value of a swept parameter
+is the mean over all cases with that value, whatever the other parameters and the realization,
+with a bootstrap interval (:func:`tlp_ti.statistics.bootstrap_mean`); the extreme restoring
+force is one Gumbel law per model fitted to every case (:func:`tlp_ti.statistics.gumbel_extremes`).
+Cases whose ``status`` is not 0 (diverged) are left out of all of them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .plots import CURVED_COLOUR, STRAIGHT_COLOUR, _pyplot, _save
+
+# Per-case responses summarised against each swept parameter, with their labels in tables and legends.
+RESPONSES = {
+    "amplification": "amplification std(slope) / std(Y/L), curved",
+    "amplification_vs_straight": "amplification std(restoring force), curved / straight",
+    "phase_lead_wave_peak": "phase lead at 1/Tp (periods)",
+}
+TABLE_HEADERS = {
+    "amplification": "`amplification` (-)",
+    "amplification_vs_straight": "`amplification_vs_straight` (-)",
+    "phase_lead_wave_peak": "`phase_lead_wave_peak` (periods)",
+}
+REQUIRED_VARIABLES = (*RESPONSES, "restoring_force_max", "status")
+
+# Case coordinates that are never parameters of their own: the realization counter and seed, and
+# quantities the case builder derives from the parameters (an exact function of a swept one).
+NOT_SWEPT = ("case", "sea_realization", "sea_seed")
+DERIVED_PREFIXES = ("solver_", "sea_wave_number", "sea_water_depth", "platform_", "tether_wave_speed")
+
+# More distinct float values than this mark a sampled (not gridded) parameter: one point per value
+# would have one or two cases behind it, so the cases are binned instead.
+SAMPLED_DISTINCT_VALUES = 8
+SAMPLED_BINS = 6
+FRACTILE = 0.9
+
+_OTHER_COLOURS = ("tab:green", "tab:red", "tab:purple", "tab:brown")
+
+
+# ------------------------------------------------------------------------------------------------
+# inputs
+
+
+def _check_results(results: xr.Dataset) -> None:
+    if "case" not in results.dims:
+        raise ValueError(f"results have no 'case' dimension (dims {tuple(results.dims)})")
+    missing = [name for name in REQUIRED_VARIABLES if name not in results.variables]
+    if missing:
+        raise ValueError(f"results lack the variables the report needs: {', '.join(missing)}")
+    for name in (*RESPONSES, "status"):
+        if results[name].dims != ("case",):
+            raise ValueError(f"{name!r} must be per case (dims ('case',)), got {results[name].dims}")
+    maxima = results["restoring_force_max"]
+    if "case" not in maxima.dims or "model" not in maxima.dims or maxima.ndim != 2:
+        raise ValueError(f"'restoring_force_max' must have dims ('case', 'model'), got {maxima.dims}")
+
+
+def _case_coordinates(results: xr.Dataset) -> list[str]:
+    return [name for name in results.coords if results[name].dims == ("case",) and name != "case"]
+
+
+def _codes(values: np.ndarray) -> np.ndarray:
+    return np.unique(values.astype(str), return_inverse=True)[1].ravel()
+
+
+def _is_function_of(b: np.ndarray, a: np.ndarray) -> bool:
+    """Whether every value of ``a`` comes with a single value of ``b``."""
+    pairs = np.unique(np.stack([a, b], axis=1), axis=0)
+    return pairs.shape[0] == np.unique(a).size
+
+
+def infer_swept_keys(results: xr.Dataset) -> list[str]:
+    """Case coordinates that vary across cases and are parameters of their own.
+
+    Left out: the realization and seed, names the case builder derives (``solver_*``,
+    ``platform_*``, ``sea_wave_number``, ``sea_water_depth``, ``tether_wave_speed``) and a
+    coordinate in one-to-one correspondence with an earlier one while both take few values (a
+    derived quantity such as the default JONSWAP gamma of a swept peak period). Two sampled
+    parameters are one-to-one by chance whenever every case draws its own values, so many-valued
+    coordinates are never dropped for that.
+    """
+    keys: list[str] = []
+    codes: dict[str, np.ndarray] = {}
+    for name in _case_coordinates(results):
+        if name in NOT_SWEPT or name.startswith(DERIVED_PREFIXES):
+            continue
+        code = _codes(results[name].values)
+        distinct = np.unique(code).size
+        if distinct < 2:
+            continue
+        if distinct <= SAMPLED_DISTINCT_VALUES and any(
+            np.unique(codes[k]).size == distinct and _is_function_of(code, codes[k]) and _is_function_of(codes[k], code)
+            for k in keys
+        ):
+            continue
+        keys.append(name)
+        codes[name] = code
+    return keys
+
+
+def _swept_keys(results: xr.Dataset, swept_keys) -> list[str]:
+    if swept_keys is None:
+        swept_keys = results.attrs.get("swept_keys")
+        if swept_keys is None:
+            return infer_swept_keys(results)
+    if isinstance(swept_keys, str):
+        # A NetCDF attribute holds a list of strings as an array, but a single name or a JSON list
+        # written by hand comes back as one string.
+        text = swept_keys.strip()
+        swept_keys = json.loads(text) if text.startswith("[") else text.replace(",", " ").split()
+    keys = [str(k) for k in np.atleast_1d(np.asarray(swept_keys, dtype=object)).tolist()]
+    known = set(_case_coordinates(results))
+    unknown = [k for k in keys if k not in known]
+    if unknown:
+        raise ValueError(f"swept keys are not coordinates along 'case': {', '.join(unknown)}")
+    return list(dict.fromkeys(keys))
+
+
+def _valid(results: xr.Dataset) -> np.ndarray:
+    return results["status"].values == 0
+
+
+def _is_sampled(values: np.ndarray) -> bool:
+    return np.issubdtype(values.dtype, np.floating) and np.unique(values[np.isfinite(values)]).size > SAMPLED_DISTINCT_VALUES
+
+
+# ------------------------------------------------------------------------------------------------
+# statistics
+
+
+def response_by_key(results: xr.Dataset, key: str, confidence: float = 0.95, seed: int = 0) -> xr.Dataset:
+    """Mean of each response over the valid cases sharing a value of ``key`` (gridded) or
+    falling into one of :data:`SAMPLED_BINS` quantile bins of ``key`` (sampled), with its
+    bootstrap ``confidence`` interval.
+
+    Returns, along a dimension ``group``: for each name of :data:`RESPONSES` the mean, its
+    ``_low``/``_high`` bounds (NaN where fewer than 2 cases have a value) and ``_count``;
+    ``valid_cases`` and ``cases`` (all, diverged included); the coordinate ``value`` (the key's
+    value; for bins, the mean of the key over the bin's valid cases) and, for a sampled key,
+    ``bin_low`` and ``bin_high``. The attribute ``sampled`` says which.
+    """
+    from . import statistics
+
+    _check_results(results)
+    if key not in _case_coordinates(results):
+        raise ValueError(f"{key!r} is not a coordinate along 'case'")
+    values = results[key].values
+    valid = _valid(results)
+    sampled = _is_sampled(values)
+    coords: dict = {}
+    if sampled:
+        usable = valid & np.isfinite(values)
+        if not usable.any():
+            raise ValueError(f"no valid case has a finite {key!r}")
+        edges = np.unique(np.quantile(values[usable], np.linspace(0.0, 1.0, SAMPLED_BINS + 1)))
+        group_of = np.searchsorted(edges[1:-1], values, side="right").astype(float)
+        group_of[~np.isfinite(values)] = np.nan
+        n_groups = edges.size - 1
+        members = [np.flatnonzero(group_of == g) for g in range(n_groups)]
+        centres = [values[m[valid[m]]].mean() if valid[m].any() else np.nan for m in members]
+        coords.update(
+            value=("group", np.array(centres)),
+            bin_low=("group", edges[:-1]),
+            bin_high=("group", edges[1:]),
+        )
+    else:
+        labels = values.astype(str)
+        order = np.unique(values)
+        members = [np.flatnonzero(labels == str(v)) for v in order]
+        coords["value"] = ("group", order)
+    n_groups = len(members)
+    width = max(1, max(m.size for m in members))
+    data: dict = {
+        "cases": ("group", np.array([m.size for m in members])),
+        "valid_cases": ("group", np.array([int(valid[m].sum()) for m in members])),
+    }
+    for name in RESPONSES:
+        per_case = np.where(valid, results[name].values.astype(float), np.nan)
+        padded = np.full((n_groups, width), np.nan)
+        for g, m in enumerate(members):
+            padded[g, : m.size] = per_case[m]
+        count = np.isfinite(padded).sum(axis=1)
+        with np.errstate(invalid="ignore"):
+            mean = np.where(count > 0, np.nansum(padded, axis=1) / np.maximum(count, 1), np.nan)
+        interval = statistics.bootstrap_mean(
+            xr.DataArray(padded, dims=("group", "member")), dim="member", confidence=confidence, seed=seed
+        )
+        data[name] = ("group", mean)
+        data[f"{name}_low"] = ("group", interval["mean_low"].values)
+        data[f"{name}_high"] = ("group", interval["mean_high"].values)
+        data[f"{name}_count"] = ("group", count)
+    summary = xr.Dataset(data, coords=coords)
+    summary["value"].attrs = dict(results[key].attrs)
+    summary.attrs.update(key=key, sampled=int(sampled), confidence=float(confidence))
+    return summary
+
+
+def extreme_load_fit(results: xr.Dataset, capacity=None, fractile: float = FRACTILE) -> xr.Dataset:
+    """One Gumbel law per model fitted to ``restoring_force_max`` of all valid cases
+    (:func:`tlp_ti.statistics.gumbel_extremes` along ``case``), with ``valid_cases`` per model."""
+    from . import statistics
+
+    _check_results(results)
+    maxima = results["restoring_force_max"].where(results["status"] == 0)
+    maxima.attrs = dict(results["restoring_force_max"].attrs)
+    fit = statistics.gumbel_extremes(maxima, dim="case", capacity=capacity, fractile=fractile)
+    fit["valid_cases"] = np.isfinite(maxima).sum("case")
+    return fit
+
+
+# ------------------------------------------------------------------------------------------------
+# formatting
+
+
+def _label(da: xr.DataArray, name: str) -> str:
+    long_name = da.attrs.get("long_name", name)
+    units = da.attrs.get("units")
+    if units in (None, ""):
+        return long_name
+    # CF writes "1" for dimensionless; on an axis that reads as a factor, "-" does not.
+    return f"{long_name} ({'-' if units == '1' else units})"
+
+
+def _number(x, digits: int = 4) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    if isinstance(x, (np.floating, float)):
+        return f"{float(x):.{digits}g}"
+    if isinstance(x, (np.integer, int)):
+        return str(int(x))
+    return str(x)
+
+
+def _force_scale(units) -> tuple[float, str]:
+    # Connection loads of a TLP are millions of newtons; MN keeps the numbers short.
+    return (1e-6, "MN") if units == "N" else (1.0, units or "")
+
+
+def _model_colour(model: str, index: int) -> str:
+    return {"curved": CURVED_COLOUR, "straight": STRAIGHT_COLOUR}.get(model, _OTHER_COLOURS[index % len(_OTHER_COLOURS)])
+
+
+# ------------------------------------------------------------------------------------------------
+# figures
+
+
+def _draw_response(axis, x, summary, name, colour, label, categorical: bool):
+    mean = summary[name].values
+    low, high = summary[f"{name}_low"].values, summary[f"{name}_high"].values
+    banded = np.isfinite(low) & np.isfinite(high)
+    single = (summary[f"{name}_count"].values == 1) & np.isfinite(mean)
+    if not categorical:
+        axis.plot(x, mean, "-", color=colour, lw=1.2)
+    axis.plot(x[~single], mean[~single], "o", color=colour, ms=5, label=label)
+    if categorical:
+        below, above = np.where(banded, mean - low, 0.0), np.where(banded, high - mean, 0.0)
+        axis.errorbar(x[banded], mean[banded], yerr=[below[banded], above[banded]], fmt="none", ecolor=colour, capsize=4)
+    else:
+        axis.fill_between(x, np.where(banded, low, np.nan), np.where(banded, high, np.nan), color=colour, alpha=0.2, lw=0)
+    if single.any():
+        axis.plot(x[single], mean[single], "o", ms=6, markerfacecolor="white", markeredgecolor=colour, label=f"{label}: single case, no band")
+
+
+def key_figure(results: xr.Dataset, key: str, path, confidence: float = 0.95, summary: xr.Dataset | None = None) -> Path:
+    """Amplification and phase lead against ``key``: means with bootstrap bands, and for a
+    sampled key the per-case values behind the binned means."""
+    plt = _pyplot()
+    if summary is None:
+        summary = response_by_key(results, key, confidence=confidence)
+    sampled = bool(summary.attrs["sampled"])
+    values = summary["value"].values
+    categorical = not np.issubdtype(values.dtype, np.number)
+    x = np.arange(values.size, dtype=float) if categorical else values.astype(float)
+    valid = _valid(results)
+    figure, axes = plt.subplots(2, 1, figsize=(7.5, 7), sharex=True)
+    panels = (
+        (axes[0], (("amplification", CURVED_COLOUR), ("amplification_vs_straight", "tab:green"))),
+        (axes[1], (("phase_lead_wave_peak", CURVED_COLOUR),)),
+    )
+    for axis, names in panels:
+        for name, colour in names:
+            label = RESPONSES[name]
+            if sampled:
+                axis.plot(
+                    results[key].values[valid], results[name].values[valid], ".", color=colour, alpha=0.35, ms=5, label=f"{label}: cases"
+                )
+                label = f"{label}: mean per bin"
+            _draw_response(axis, x, summary, name, colour, label, categorical)
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8)
+    axes[0].axhline(1.0, color="0.5", lw=0.8, ls="--")
+    axes[0].set_ylabel("amplification (-)")
+    axes[0].set_title("(a) amplification of the restoring force", loc="left", fontsize=10)
+    axes[1].axhline(0.0, color="0.5", lw=0.8, ls="--")
+    axes[1].set_ylabel("phase lead of the restoring force\nover Y/L at 1/Tp (periods)")
+    axes[1].set_title("(b) phase lead", loc="left", fontsize=10)
+    if categorical:
+        axes[1].set_xticks(x, [str(v) for v in values])
+    axes[1].set_xlabel(_label(results[key], key))
+    how = f"means over {SAMPLED_BINS} quantile bins" if sampled else "means over the cases of each value"
+    figure.suptitle(
+        f"{key}: {how}, {confidence:.0%} bootstrap bands ({int(valid.sum())} of {valid.size} cases valid)", fontsize=10
+    )
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def extreme_loads_figure(results: xr.Dataset, path, capacity=None, fit: xr.Dataset | None = None) -> Path:
+    """Empirical non-exceedance probability (Gringorten positions) of the largest restoring
+    force per case, and the Gumbel law fitted to all valid cases, per model."""
+    import scipy.stats
+
+    plt = _pyplot()
+    if fit is None:
+        fit = extreme_load_fit(results, capacity=capacity)
+    units = results["restoring_force_max"].attrs.get("units")
+    scale_factor, shown_units = _force_scale(units)
+    maxima_all = results["restoring_force_max"].where(results["status"] == 0)
+    figure, axis = plt.subplots(figsize=(7.5, 6.5))
+    lows, highs = [], []
+    for model in maxima_all["model"].values:
+        maxima = maxima_all.sel(model=model).values
+        maxima = np.sort(maxima[np.isfinite(maxima)])
+        location = float(fit["gumbel_location"].sel(model=model))
+        scale = float(fit["gumbel_scale"].sel(model=model))
+        if maxima.size:
+            lows.append(maxima[0])
+            highs.append(maxima[-1])
+        if np.isfinite(location) and np.isfinite(scale):
+            lows.append(location - 2.0 * scale)
+            highs.append(location + 5.0 * scale)
+    grid = np.linspace(min(lows), max(highs), 300) if lows else np.array([])
+    for index, model in enumerate(maxima_all["model"].values):
+        colour = _model_colour(str(model), index)
+        maxima = maxima_all.sel(model=model).values
+        maxima = np.sort(maxima[np.isfinite(maxima)])
+        empirical = (np.arange(1, maxima.size + 1) - 0.44) / (maxima.size + 0.12)
+        axis.plot(maxima * scale_factor, empirical, "o", color=colour, ms=4, label=f"{model}: cases (n = {maxima.size})")
+        location = float(fit["gumbel_location"].sel(model=model))
+        scale = float(fit["gumbel_scale"].sel(model=model))
+        if np.isfinite(location) and np.isfinite(scale):
+            text = f"{model}: Gumbel fit, mode {location * scale_factor:.3g} {shown_units}, scale {scale * scale_factor:.3g} {shown_units}"
+            if "exceedance_probability" in fit:
+                text += f", P(> capacity) = {float(fit['exceedance_probability'].sel(model=model)):.3g}"
+        else:
+            text = f"{model}: no Gumbel fit (fewer than 3 distinct maxima)"
+        if np.isfinite(location) and np.isfinite(scale):
+            axis.plot(grid * scale_factor, scipy.stats.gumbel_r.cdf(grid, location, scale), color=colour, lw=1.2, label=text)
+    if capacity is not None:
+        axis.axvline(float(capacity) * scale_factor, color="0.3", ls=":", lw=1.2, label=f"capacity {float(capacity) * scale_factor:.3g} {shown_units}")
+    axis.set_xlabel(f"largest horizontal tether force at the top connections per case ({shown_units})")
+    axis.set_ylabel("probability of non-exceedance")
+    axis.set_ylim(0.0, 1.0)
+    axis.grid(alpha=0.3)
+    # Below the axes: inside, the legend hides the tail points that matter most here.
+    axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, frameon=False)
+    axis.set_title("Extreme horizontal load at the tether-top connection, all valid cases pooled", fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+# ------------------------------------------------------------------------------------------------
+# report
+
+
+def _interval_cell(summary: xr.Dataset, name: str, g: int) -> str:
+    mean = float(summary[name].values[g])
+    if not math.isfinite(mean):
+        return "n/a"
+    low, high = float(summary[f"{name}_low"].values[g]), float(summary[f"{name}_high"].values[g])
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return f"{_number(mean)} (single case)"
+    return f"{_number(mean)} [{_number(low)}, {_number(high)}]"
+
+
+def _key_table(results: xr.Dataset, key: str, summary: xr.Dataset) -> list[str]:
+    sampled = bool(summary.attrs["sampled"])
+    head = _label(results[key], key)
+    if sampled:
+        head = f"{head}, bin"
+    lines = [
+        f"| {head} | valid / all cases | " + " | ".join(TABLE_HEADERS.values()) + " |",
+        "|" + " --- |" * (2 + len(RESPONSES)),
+    ]
+    for g in range(summary.sizes["group"]):
+        if sampled:
+            value = f"{_number(summary['bin_low'].values[g])} to {_number(summary['bin_high'].values[g])}"
+        else:
+            value = _number(summary["value"].values[g].item(), 6)
+        cells = [_interval_cell(summary, name, g) for name in RESPONSES]
+        counts = f"{int(summary['valid_cases'].values[g])} / {int(summary['cases'].values[g])}"
+        lines.append(f"| {value} | {counts} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def _key_description(results: xr.Dataset, key: str) -> str:
+    values = results[key].values
+    label = _label(results[key], key)
+    distinct = np.unique(values)
+    if _is_sampled(values):
+        finite = values[np.isfinite(values)]
+        return f"- `{key}`, {label}: sampled, {_number(finite.min())} to {_number(finite.max())} ({distinct.size} distinct values)"
+    shown = ", ".join(_number(v.item(), 6) for v in distinct)
+    if distinct.size < 2:
+        return f"- `{key}`, {label}: {shown} (a single value, no figure)"
+    return f"- `{key}`, {label}: {shown}"
+
+
+def _extreme_table(results: xr.Dataset, fit: xr.Dataset, capacity) -> list[str]:
+    scale_factor, units = _force_scale(results["restoring_force_max"].attrs.get("units"))
+    head = [
+        "model",
+        "valid cases",
+        f"Gumbel location ({units})",
+        f"Gumbel scale ({units})",
+        f"most probable maximum ({units})",
+        f"{FRACTILE:.0%} fractile ({units})",
+    ]
+    if capacity is not None:
+        head.append(f"P(maximum > {_number(float(capacity) * scale_factor)} {units})")
+    lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for model in fit["model"].values:
+        row = fit.sel(model=model)
+        cells = [str(model), str(int(row["valid_cases"]))]
+        cells += [_number(float(row[name]) * scale_factor) for name in ("gumbel_location", "gumbel_scale", "most_probable_maximum", "fractile_maximum")]
+        if capacity is not None:
+            cells.append(_number(float(row["exceedance_probability"]), 6))
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, confidence: float = 0.95) -> dict[str, Path]:
+    """Write the campaign report into ``folder`` (which must exist): ``fig_<key>.png`` for each
+    swept key with at least 2 distinct values, ``fig_extreme_loads.png`` and ``report.md``.
+
+    ``swept_keys``: the parameters to report against; by default the ``swept_keys`` attribute
+    of ``results`` or, without one, :func:`infer_swept_keys`. ``capacity``: a connection
+    capacity in the units of ``restoring_force_max`` (N), drawn in the extreme-load figure and
+    turned into an exceedance probability per model. ``confidence``: of the bootstrap intervals.
+
+    Returns the written paths by name: ``fig_<key>``, ``fig_extreme_loads`` and ``report``.
+    Raises ValueError if variables the report needs are missing (all of them named) or a swept
+    key is not a coordinate along ``case``.
+    """
+    _check_results(results)
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence}")
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"report folder {str(folder)!r} does not exist")
+    keys = _swept_keys(results, swept_keys)
+    paths: dict[str, Path] = {}
+    summaries: dict[str, xr.Dataset] = {}
+    for key in keys:
+        if np.unique(results[key].values.astype(str)).size < 2:
+            continue
+        summaries[key] = response_by_key(results, key, confidence=confidence)
+        paths[f"fig_{key}"] = key_figure(results, key, folder / f"fig_{key}.png", confidence=confidence, summary=summaries[key])
+    fit = extreme_load_fit(results, capacity=capacity)
+    paths["fig_extreme_loads"] = extreme_loads_figure(results, folder / "fig_extreme_loads.png", capacity=capacity, fit=fit)
+
+    status = results["status"].values
+    name = results.attrs.get("campaign_name")
+    lines = [f"# Campaign report: {name}" if name else "# Campaign report", ""]
+    lines += [
+        f"- cases: {status.size}",
+        f"- diverged: {int((status != 0).sum())} (left out of every statistic below)",
+        f"- intervals: {confidence:.0%} bootstrap confidence intervals of the mean over the cases",
+        "",
+        "## Swept parameters",
+        "",
+    ]
+    lines += [_key_description(results, key) for key in keys] if keys else ["- none"]
+    if summaries:
+        lines += [
+            "",
+            f"Responses below: means over the valid cases with their {confidence:.0%} bootstrap intervals, "
+            "all other parameters and realizations pooled; `amplification` = std(top slope) / std(Y/L) of "
+            "the curved model, `amplification_vs_straight` = std(restoring force) curved / straight, "
+            "`phase_lead_wave_peak` = lead of the restoring force over Y/L at 1/Tp (positive: the force first).",
+        ]
+    for key, summary in summaries.items():
+        how = f"{SAMPLED_BINS} quantile bins of the sampled values" if summary.attrs["sampled"] else "each value"
+        lines += [
+            "",
+            f"## Response against `{key}`",
+            "",
+            f"Means over the valid cases of {how}.",
+            "",
+            *_key_table(results, key, summary),
+            "",
+            f"![response against {key}]({paths[f'fig_{key}'].name})",
+        ]
+    lines += [
+        "",
+        "## Extreme restoring force",
+        "",
+        "Gumbel law of `restoring_force_max` per model, fitted to all valid cases.",
+        "",
+        *_extreme_table(results, fit, capacity),
+        "",
+        f"![extreme loads]({paths['fig_extreme_loads'].name})",
+        "",
+    ]
+    from .dataset import atomic_output
+
+    report = folder / "report.md"
+    with atomic_output(report) as temporary:
+        Path(temporary).write_text("\n".join(lines), encoding="utf-8")
+    paths["report"] = report
+    return paths
