@@ -33,9 +33,9 @@ def main(argv=None):
     )
     cases = [base.with_values({"sea.realization": r}) for r in range(args.cases)]
     if args.engine == "taichi":
-        # Compile for the field sizes outside the timing, as a long campaign would: a short run of
-        # all cases makes fields for the whole batch, which every later sub-batch fits.
-        tlp_ti.simulate(cases, duration=10.0, history_interval=0.5, history=False)
+        # Compile for the fields of one sub-batch outside the timing, as a long campaign would.
+        batch = engine.cases_per_batch(cases, ("curved", "straight"), args.duration, 0.5, history=False)
+        tlp_ti.simulate(cases[:batch], duration=10.0, history_interval=0.5, history=False)
 
     synthesis_seconds = 0.0
     original = engine._wave_table

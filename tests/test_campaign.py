@@ -189,17 +189,21 @@ def test_a_killed_worker_does_not_stop_the_campaign(serial, tmp_path, monkeypatc
     assert_same_results(tlp_ti.open_results(merged).drop_attrs(), results.drop_attrs())
 
 
+def wait_for_a_finished_chunk(manifest: Path, timeout: float = 120.0):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if manifest.exists() and any(c["done"] for c in json.loads(manifest.read_text())["chunks"]):
+            return
+        time.sleep(0.05)
+
+
 def test_a_run_killed_with_sigkill_resumes_to_the_same_results(serial, tmp_path):
     path, _, results = serial
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
     command = [sys.executable, "-m", "tlp_ti", "run", str(path), "-o", "out", "--chunk-size", "2", "--no-progress"]
     process = subprocess.Popen(command, cwd=tmp_path, env=environment, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     manifest = tmp_path / "out" / "manifest.json"
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        if manifest.exists() and any(c["done"] for c in json.loads(manifest.read_text())["chunks"]):
-            break
-        time.sleep(0.05)
+    wait_for_a_finished_chunk(manifest)
     process.send_signal(signal.SIGKILL)
     process.wait()
     chunks = json.loads(manifest.read_text())["chunks"]
@@ -235,11 +239,7 @@ def test_ctrl_c_exits_130_with_a_message(tmp_path):
         cwd=tmp_path, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     manifest = tmp_path / "out" / "manifest.json"
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        if manifest.exists() and any(c["done"] for c in json.loads(manifest.read_text())["chunks"]):
-            break
-        time.sleep(0.05)
+    wait_for_a_finished_chunk(manifest)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=120)
     assert process.returncode == 130
@@ -327,3 +327,19 @@ def test_invalid_toml_and_missing_file(tmp_path):
     assert done.returncode == 2 and "is not valid TOML" in done.stderr
     done = tlp_ti_command("run", str(tmp_path / "absent.toml"), "-o", "out", cwd=tmp_path)
     assert done.returncode == 2 and "absent.toml: file: cannot be read" in done.stderr
+
+
+def test_report_command_makes_figures_and_summary(serial):
+    _, out, _ = serial
+    done = tlp_ti_command("report", str(out), "--capacity", "5e6", cwd=out)
+    assert done.returncode == 0, done.stderr
+    for name in ("fig_tether_length.png", "fig_sea_peak_period.png", "fig_extreme_loads.png", "report.md"):
+        assert (out / name).exists(), name
+    assert not (out / "fig_sea_realization.png").exists()
+    text = (out / "report.md").read_text()
+    assert "small" in text and "tether_length" in text
+
+
+def test_report_of_an_unfinished_campaign_is_refused(tmp_path):
+    done = tlp_ti_command("report", str(tmp_path), cwd=tmp_path)
+    assert done.returncode == 1 and "results.nc not found" in done.stderr

@@ -301,9 +301,8 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
     random_tables = [table for table in packed.wave_tables if table is not None]
     if random_tables:
         needed["wave_series"] = max(table.shape[0] for table in random_tables)
-        samples = min(packed.n_samples, _samples_per_launch(packed.n_rows))
-        finest = min(c.sea.wave_grid_step for c in packed.cases if c.sea.is_random)
-        needed["wave_points"] = int(math.ceil(samples * packed.history_interval / finest)) + 3
+        # a window of a few grid points is enough to run; launch_plan shortens launches to fit it
+        needed["wave_points"] = MIN_WAVE_POINTS
     current = _buffers.get("fields")
     if current is not None and (current["generation"] != config["generation"] or current["dtype"] != ti_float):
         current = None  # made under an earlier ti.init, or for another precision
@@ -318,6 +317,12 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
         current["tree"].destroy()
     rows = sizes["rows"]
     chunk = _samples_per_launch(rows)
+    if random_tables:
+        # Room for a whole launch of samples of this batch's sea, within a memory budget.
+        finest = min(c.sea.wave_grid_step for c in packed.cases if c.sea.is_random)
+        whole_launch = int(math.ceil(chunk * packed.history_interval / finest)) + 3
+        affordable = WAVE_BUFFER_BYTES // (rows * sizes["wave_series"] * 8)
+        sizes["wave_points"] = int(max(sizes["wave_points"], min(whole_launch, affordable)))
     shapes = {
         "row_float": (ti_float, (rows, K.N_ROW_FLOAT)),
         "row_int": (ti.i32, (rows, K.N_ROW_INT)),
@@ -341,15 +346,21 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
     return current
 
 
+MIN_WAVE_POINTS = 8
+WAVE_BUFFER_BYTES = 128 * 2**20
+
+
 def _samples_per_launch(rows: int) -> int:
     return int(max(16, min(4096, LAUNCH_BUFFER_BYTES // (rows * K.N_OUTPUT * 8))))
 
 
 def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
-    """Wave-table window of every row for the launch of samples [start, stop): (origins, values)."""
-    wave = np.zeros(fields["wave"].shape)
-    origins = np.zeros(fields["wave_origin"].shape, dtype=np.int32)
-    points = wave.shape[2]
+    """Wave-table window of every row of the batch for the launch of samples [start, stop):
+    (origins (rows,), values (rows, series, points))."""
+    _, series, points = fields["wave"].shape
+    rows = packed.n_rows
+    wave = np.zeros((rows, series, points))
+    origins = np.zeros(rows, dtype=np.int32)
     n_models = len(packed.models)
     for case_index, table in enumerate(packed.wave_tables):
         if table is None:
@@ -364,9 +375,9 @@ def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
         if last_point - origin >= points:
             raise RuntimeError("wave window larger than its field: the launch plan must follow the wave grid")
         window = table[:, origin : origin + points]
-        rows = slice(case_index * n_models, (case_index + 1) * n_models)
-        wave[rows, : window.shape[0], : window.shape[1]] = window
-        origins[rows] = origin
+        selected = slice(case_index * n_models, (case_index + 1) * n_models)
+        wave[selected, : window.shape[0], : window.shape[1]] = window
+        origins[selected] = origin
     return origins, wave
 
 
@@ -410,8 +421,8 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
     def load_waves(start, stop):
         if random_cases:
             origins, values = _wave_window(packed, fields, start, stop)
-            fields["wave_origin"].from_numpy(origins)
-            fields["wave"].from_numpy(values.astype(dtype))
+            # Only the batch's rows are copied, whatever the fields' capacity.
+            K.load_wave_window(values.astype(dtype), origins, fields["wave"], fields["wave_origin"])
 
     load_waves(*plan[0][:2])
     K.initialise(*state, *waves, rows)
@@ -420,7 +431,9 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
             load_waves(start, stop)
         fields["samples"].fill(np.nan)
         K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot)
-        collector.add(start, stop, fields["samples"].to_numpy()[:rows, : stop - start])
+        recorded = np.empty((rows, stop - start, K.N_OUTPUT), dtype=dtype)
+        K.read_samples(fields["samples"], recorded)
+        collector.add(start, stop, recorded)
         if progress is not None:
             progress(stop, packed.n_samples)
     ti.sync()
@@ -472,6 +485,14 @@ def _bytes_per_case(case: Case, models, n_samples: int, duration: float, history
     return total
 
 
+def cases_per_batch(cases, models, duration, history_interval, history=True, spectral_interval=1.0, memory_budget=MEMORY_BUDGET) -> int:
+    """How many cases ``simulate`` runs together under ``memory_budget``."""
+    n_samples = int(math.floor(duration / history_interval + 1e-9)) + 1
+    n_decimated = n_samples // max(1, int(round(spectral_interval / history_interval))) + 1
+    per_case = max(_bytes_per_case(c, models, n_samples, duration, history, n_decimated) for c in cases)
+    return max(1, int(memory_budget // max(per_case, 1)))
+
+
 def simulate(
     cases,
     duration: float = 270.0,
@@ -507,10 +528,7 @@ def simulate(
     spinup = check_number("spinup", spinup, unit="s", ge=0, lt=duration)
     spectral_interval = check_number("spectral_interval", spectral_interval, unit="s", ge=history_interval, le=duration)
     dtype = settings()["dtype"] if engine == "taichi" else np.float64
-    n_samples = int(math.floor(duration / history_interval + 1e-9)) + 1
-    n_decimated = n_samples // max(1, int(round(spectral_interval / history_interval))) + 1
-    per_case = max(_bytes_per_case(c, models, n_samples, duration, history, n_decimated) for c in cases)
-    batch = max(1, int(memory_budget // max(per_case, 1)))
+    batch = cases_per_batch(cases, models, duration, history_interval, history, spectral_interval, memory_budget)
     parts = []
     for first in range(0, len(cases), batch):
         chunk = cases[first : first + batch]

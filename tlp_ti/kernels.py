@@ -233,6 +233,22 @@ def morison(row_float: ti.template(), row_int: ti.template(), elements: ti.templ
 
 
 @ti.kernel
+def load_wave_window(values: ti.types.ndarray(), origins: ti.types.ndarray(), wave: ti.template(), wave_origin: ti.template()):
+    """Copy the batch's rows of the next launch's wave-table window into the fields."""
+    for row, series, point in ti.ndrange(values.shape[0], values.shape[1], values.shape[2]):
+        wave[row, series, point] = values[row, series, point]
+        if series == 0 and point == 0:
+            wave_origin[row] = origins[row]
+
+
+@ti.kernel
+def read_samples(samples: ti.template(), out: ti.types.ndarray()):
+    """Copy the recorded samples of the batch's rows (out's shape) out of the samples field."""
+    for row, sample, output in ti.ndrange(out.shape[0], out.shape[1], out.shape[2]):
+        out[row, sample, output] = samples[row, sample, output]
+
+
+@ti.kernel
 def initialise(
     row_float: ti.template(),
     row_int: ti.template(),

@@ -109,6 +109,9 @@ def infer_swept_keys(results: xr.Dataset) -> list[str]:
     return keys
 
 
+REALIZATION_KEYS = ("sea_realization", "sea_seed", "seed")
+
+
 def _swept_keys(results: xr.Dataset, swept_keys) -> list[str]:
     if swept_keys is None:
         swept_keys = results.attrs.get("swept_keys")
@@ -124,7 +127,8 @@ def _swept_keys(results: xr.Dataset, swept_keys) -> list[str]:
     unknown = [k for k in keys if k not in known]
     if unknown:
         raise ValueError(f"swept keys are not coordinates along 'case': {', '.join(unknown)}")
-    return list(dict.fromkeys(keys))
+    # Realizations are samples of the sea, not a parameter: the responses pool over them.
+    return [k for k in dict.fromkeys(keys) if k not in REALIZATION_KEYS]
 
 
 def _valid(results: xr.Dataset) -> np.ndarray:
@@ -255,7 +259,10 @@ def _model_colour(model: str, index: int) -> str:
 # figures
 
 
-def _draw_response(axis, x, summary, name, colour, label, categorical: bool):
+def _draw_response(axis, x, summary, name, colour, label, categorical: bool, shift: float = 0.0):
+    if categorical:
+        # Error bars of several responses at one category would hide each other.
+        x = x + shift
     mean = summary[name].values
     low, high = summary[f"{name}_low"].values, summary[f"{name}_high"].values
     banded = np.isfinite(low) & np.isfinite(high)
@@ -285,18 +292,18 @@ def key_figure(results: xr.Dataset, key: str, path, confidence: float = 0.95, su
     valid = _valid(results)
     figure, axes = plt.subplots(2, 1, figsize=(7.5, 7), sharex=True)
     panels = (
-        (axes[0], (("amplification", CURVED_COLOUR), ("amplification_vs_straight", "tab:green"))),
-        (axes[1], (("phase_lead_wave_peak", CURVED_COLOUR),)),
+        (axes[0], (("amplification", CURVED_COLOUR, -0.05), ("amplification_vs_straight", "tab:green", 0.05))),
+        (axes[1], (("phase_lead_wave_peak", CURVED_COLOUR, 0.0),)),
     )
     for axis, names in panels:
-        for name, colour in names:
+        for name, colour, shift in names:
             label = RESPONSES[name]
             if sampled:
                 axis.plot(
                     results[key].values[valid], results[name].values[valid], ".", color=colour, alpha=0.35, ms=5, label=f"{label}: cases"
                 )
                 label = f"{label}: mean per bin"
-            _draw_response(axis, x, summary, name, colour, label, categorical)
+            _draw_response(axis, x, summary, name, colour, label, categorical, shift)
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)
     axes[0].axhline(1.0, color="0.5", lw=0.8, ls="--")
@@ -307,6 +314,7 @@ def key_figure(results: xr.Dataset, key: str, path, confidence: float = 0.95, su
     axes[1].set_title("(b) phase lead", loc="left", fontsize=10)
     if categorical:
         axes[1].set_xticks(x, [str(v) for v in values])
+        axes[1].set_xlim(-0.5, values.size - 0.5)
     axes[1].set_xlabel(_label(results[key], key))
     how = f"means over {SAMPLED_BINS} quantile bins" if sampled else "means over the cases of each value"
     figure.suptitle(
@@ -327,36 +335,28 @@ def extreme_loads_figure(results: xr.Dataset, path, capacity=None, fit: xr.Datas
     units = results["restoring_force_max"].attrs.get("units")
     scale_factor, shown_units = _force_scale(units)
     maxima_all = results["restoring_force_max"].where(results["status"] == 0)
-    figure, axis = plt.subplots(figsize=(7.5, 6.5))
-    lows, highs = [], []
-    for model in maxima_all["model"].values:
-        maxima = maxima_all.sel(model=model).values
-        maxima = np.sort(maxima[np.isfinite(maxima)])
-        location = float(fit["gumbel_location"].sel(model=model))
-        scale = float(fit["gumbel_scale"].sel(model=model))
-        if maxima.size:
-            lows.append(maxima[0])
-            highs.append(maxima[-1])
-        if np.isfinite(location) and np.isfinite(scale):
-            lows.append(location - 2.0 * scale)
-            highs.append(location + 5.0 * scale)
+    models = [str(m) for m in maxima_all["model"].values]
+    samples = {m: np.sort(v[np.isfinite(v)]) for m, v in ((m, maxima_all.sel(model=m).values) for m in models)}
+    laws = {m: (float(fit["gumbel_location"].sel(model=m)), float(fit["gumbel_scale"].sel(model=m))) for m in models}
+    fitted = {m: bool(np.isfinite(laws[m][0]) and np.isfinite(laws[m][1])) for m in models}
+    # One grid for every law, wide enough for every sample and for both tails of every fit.
+    lows = [samples[m][0] for m in models if samples[m].size] + [laws[m][0] - 2.0 * laws[m][1] for m in models if fitted[m]]
+    highs = [samples[m][-1] for m in models if samples[m].size] + [laws[m][0] + 5.0 * laws[m][1] for m in models if fitted[m]]
     grid = np.linspace(min(lows), max(highs), 300) if lows else np.array([])
-    for index, model in enumerate(maxima_all["model"].values):
-        colour = _model_colour(str(model), index)
-        maxima = maxima_all.sel(model=model).values
-        maxima = np.sort(maxima[np.isfinite(maxima)])
-        empirical = (np.arange(1, maxima.size + 1) - 0.44) / (maxima.size + 0.12)
+    figure, axis = plt.subplots(figsize=(7.5, 6.5))
+    for index, model in enumerate(models):
+        colour = _model_colour(model, index)
+        maxima = samples[model]
+        empirical = (np.arange(1, maxima.size + 1) - 0.44) / (maxima.size + 0.12)  # Gringorten positions
         axis.plot(maxima * scale_factor, empirical, "o", color=colour, ms=4, label=f"{model}: cases (n = {maxima.size})")
-        location = float(fit["gumbel_location"].sel(model=model))
-        scale = float(fit["gumbel_scale"].sel(model=model))
-        if np.isfinite(location) and np.isfinite(scale):
-            text = f"{model}: Gumbel fit, mode {location * scale_factor:.3g} {shown_units}, scale {scale * scale_factor:.3g} {shown_units}"
-            if "exceedance_probability" in fit:
-                text += f", P(> capacity) = {float(fit['exceedance_probability'].sel(model=model)):.3g}"
-        else:
-            text = f"{model}: no Gumbel fit (fewer than 3 distinct maxima)"
-        if np.isfinite(location) and np.isfinite(scale):
-            axis.plot(grid * scale_factor, scipy.stats.gumbel_r.cdf(grid, location, scale), color=colour, lw=1.2, label=text)
+        location, scale = laws[model]
+        if not fitted[model]:
+            axis.plot([], [], color=colour, lw=1.2, label=f"{model}: no Gumbel fit (fewer than 3 distinct maxima)")
+            continue
+        text = f"{model}: Gumbel fit, mode {location * scale_factor:.3g} {shown_units}, scale {scale * scale_factor:.3g} {shown_units}"
+        if "exceedance_probability" in fit:
+            text += f", P(> capacity) = {float(fit['exceedance_probability'].sel(model=model)):.3g}"
+        axis.plot(grid * scale_factor, scipy.stats.gumbel_r.cdf(grid, location, scale), color=colour, lw=1.2, label=text)
     if capacity is not None:
         axis.axvline(float(capacity) * scale_factor, color="0.3", ls=":", lw=1.2, label=f"capacity {float(capacity) * scale_factor:.3g} {shown_units}")
     axis.set_xlabel(f"largest horizontal tether force at the top connections per case ({shown_units})")
