@@ -192,3 +192,13 @@ def test_repeat_period_shorter_than_the_run_is_refused():
     case = jonswap_case(**{"sea.repeat_period": 100.0})
     with pytest.raises(tlp_ti.ParameterError, match="sea.repeat_period must be >= the duration"):
         tlp_ti.simulate([case], duration=200.0)
+
+
+def test_elevation_output_is_the_sea_that_forced_the_run():
+    """The run's sea is synthesised for its duration (which sets the frequency grid), even when
+    the last sample falls short of it."""
+    case = jonswap_case(**{"solver.nodes": 20})
+    ds = tlp_ti.simulate([case], duration=100.3, history_interval=0.5)
+    synthesis = case.sea.synthesis(100.3)
+    on_grid, _ = synthesis.elevation(ds.sizes["time"])
+    np.testing.assert_allclose(ds.sea_surface_elevation.sel(case=0).values, on_grid, rtol=0, atol=1e-12)

@@ -353,7 +353,10 @@ def _history_variables(raw, count_tension) -> dict:
         "restoring_force": (dims, count_tension[:, None, None] * samples[..., K.O_TOP_SLOPE]),
         "hydrodynamic_force": (dims, samples[..., K.O_HYDRODYNAMIC_FORCE]),
         "mechanical_energy": (dims, samples[..., K.O_ENERGY]),
-        "sea_surface_elevation": (("case", "time"), np.stack([sea_surface_elevation(c, packed.times) for c in packed.cases])),
+        "sea_surface_elevation": (
+            ("case", "time"),
+            np.stack([sea_surface_elevation(c, packed.times, e) for c, e in zip(packed.cases, packed.elevation_tables)]),
+        ),
         "divergence_time": (("case", "model"), diverged_time),
     }
 
@@ -381,30 +384,29 @@ def _statistics_variables(raw, count_tension) -> dict:
     first_bad = stats.first_bad.reshape(shape)
     data["divergence_time"] = (("case", "model"), np.where(first_bad >= 0, first_bad * packed.history_interval, np.nan))
     first = stats.first
-    elevation = [sea_surface_elevation(c, packed.times[first:]) for c in packed.cases]
+    elevation = [sea_surface_elevation(c, packed.times[first:], e) for c, e in zip(packed.cases, packed.elevation_tables)]
     data["sea_surface_elevation_std"] = (("case",), np.array([np.std(e, ddof=1) for e in elevation]))
     data["sea_surface_elevation_max"] = (("case",), np.array([np.max(e) for e in elevation]))
     return data
 
 
-def sea_surface_elevation(case, times) -> np.ndarray:
+def sea_surface_elevation(case, times, elevation_table=None) -> np.ndarray:
     """Wave elevation (m) at the platform's reference point x = 0 at ``times``: the regular wave's
     ``a r(t) cos(-w t)``, or the random sea's synthesised record (cubic Hermite between its grid
-    points, exact on them), with the sea's fade-in ramp."""
+    points, exact on them), with the sea's fade-in ramp. ``elevation_table`` is the record of a
+    run (``PackedBatch.elevation_tables``); without it the sea is synthesised for a run that
+    ends at the last time."""
+    from .sea import hermite
+
     times = np.asarray(times, dtype=float)
     sea = case.sea
     if not sea.is_random:
         return sea.amplitude * sea.ramp(times) * np.cos(-sea.angular_frequency * times)
-    synthesis = sea.synthesis(float(times[-1]) if times.size else 0.0)
-    step = synthesis.grid_step
-    n_grid = int(math.ceil(times[-1] / step)) + 2 if times.size else 2
-    value, rate = synthesis.elevation(n_grid)
-    position = times / step
-    point = np.minimum(np.floor(position).astype(int), n_grid - 2)
-    s = position - point
-    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, (s**3 - 2 * s**2 + s) * step, 3 * s**2 - 2 * s**3, (s**3 - s**2) * step
-    hermite = h00 * value[point] + h10 * rate[point] + h01 * value[point + 1] + h11 * rate[point + 1]
-    return sea.ramp(times) * hermite
+    if elevation_table is None:
+        synthesis = sea.synthesis(float(times[-1]))
+        elevation_table = synthesis.elevation(int(math.ceil(times[-1] / sea.wave_grid_step)) + 2)
+    value, rate = elevation_table
+    return sea.ramp(times) * hermite(value, rate, sea.wave_grid_step, times)
 
 
 def build_dataset(raw, history: str | None = None) -> xr.Dataset:

@@ -44,8 +44,10 @@ class PackedBatch:
     platform_state: np.ndarray  # surge, surge velocity at t = 0
     time_step: np.ndarray = field(default=None)  # (case,)
     steps_per_sample: np.ndarray = field(default=None)  # (case,)
-    # Random seas: per case, the wave table (kernels.W_* series, grid points) or None.
+    # Random seas: per case, the wave table (kernels.W_* series, grid points) or None, and the
+    # elevation at the platform's reference point with its rate on the same grid, or None.
     wave_tables: list = field(default_factory=list)
+    elevation_tables: list = field(default_factory=list)
 
     @property
     def n_rows(self) -> int:
@@ -123,6 +125,7 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
             if model != "prescribed":
                 platform_state[row, K.P_SURGE] = surge
                 platform_state[row, K.P_VELOCITY] = case.initial.surge_velocity
+    waves = [_wave_table(case, duration) for case in cases]
     return PackedBatch(
         cases=cases,
         models=models,
@@ -139,7 +142,8 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         platform_state=platform_state,
         time_step=time_steps,
         steps_per_sample=steps_per_sample,
-        wave_tables=[_wave_table(case, duration) for case in cases],
+        wave_tables=[table for table, _ in waves],
+        elevation_tables=[elevation for _, elevation in waves],
     )
 
 
@@ -172,9 +176,10 @@ def hull_groups(case: Case) -> dict:
 
 
 def _wave_table(case: Case, duration: float):
-    """Wave table (kernels.W_* series, grid points) of a random sea; None for the regular wave."""
+    """(wave table (kernels.W_* series, grid points), elevation (value and rate, grid points)) of
+    a random sea; (None, None) for the regular wave."""
     if not case.sea.is_random:
-        return None
+        return None, None
     groups = hull_groups(case)
     synthesis = case.sea.synthesis(duration)
     n_grid = int(math.ceil(duration / synthesis.grid_step)) + 2
@@ -187,7 +192,7 @@ def _wave_table(case: Case, duration: float):
     table[K.W_INERTIA_RATE] = force_rate
     table[K.W_FIRST_ELEMENT : K.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = velocity
     table[K.W_FIRST_ELEMENT + 1 : K.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = acceleration
-    return table
+    return table, synthesis.elevation(n_grid)
 
 
 def _initial_tether(case: Case, heights: np.ndarray, surge: float):

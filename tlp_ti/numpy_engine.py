@@ -13,6 +13,7 @@ import numpy as np
 
 from . import kernels as K
 from .errors import ParameterError
+from .sea import hermite_weights
 
 
 def _ramp(t, duration):
@@ -41,11 +42,7 @@ def _morison(f, elements, t, surge, velocity, waves=None):
         step = f[:, K.F_WAVE_GRID_STEP]
         position = np.broadcast_to(t / step, step.shape)
         point = np.floor(position).astype(np.int64)
-        s = position - point
-        h00 = (2 * s**3 - 3 * s**2 + 1) * wave_ramp
-        h10 = (s**3 - 2 * s**2 + s) * step * wave_ramp
-        h01 = (3 * s**2 - 2 * s**3) * wave_ramp
-        h11 = (s**3 - s**2) * step * wave_ramp
+        h00, h10, h01, h11 = (weight * wave_ramp for weight in hermite_weights(position - point, step))
         rows = np.arange(tables.shape[0])
         now, later = tables[rows, :, point], tables[rows, :, point + 1]
         value = h00[:, None] * now[:, 0::2] + h10[:, None] * now[:, 1::2] + h01[:, None] * later[:, 0::2] + h11[:, None] * later[:, 1::2]

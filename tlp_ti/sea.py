@@ -55,6 +55,24 @@ def wave_number(angular_frequency: float, water_depth: float = math.inf) -> floa
     return k
 
 
+def hermite_weights(s, step):
+    """Cubic Hermite weights at the fraction ``s`` of a grid interval of length ``step``: a
+    series with values p0, p1 and time derivatives m0, m1 at its ends is
+    ``h00 p0 + h10 m0 + h01 p1 + h11 m1`` (the kernels use the same polynomials)."""
+    s2 = s * s
+    s3 = s2 * s
+    return 2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * step, 3 * s2 - 2 * s3, (s3 - s2) * step
+
+
+def hermite(value, rate, step, times):
+    """Cubic Hermite interpolation at ``times`` of a series sampled every ``step`` from t = 0,
+    with its time derivative ``rate``."""
+    position = np.asarray(times, dtype=float) / step
+    point = np.minimum(np.floor(position).astype(int), len(value) - 2)
+    h00, h10, h01, h11 = hermite_weights(position - point, step)
+    return h00 * value[point] + h10 * rate[point] + h01 * value[point + 1] + h11 * rate[point + 1]
+
+
 def wave_numbers(angular_frequency, water_depth: float = math.inf) -> np.ndarray:
     """``wave_number`` for an array of angular frequencies."""
     return np.array([wave_number(float(w), water_depth) for w in np.ravel(angular_frequency)]).reshape(np.shape(angular_frequency))
