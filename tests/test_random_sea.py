@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import scipy.integrate
 import pytest
 
 import tlp_ti
@@ -24,7 +25,7 @@ def test_synthesis_variance_matches_the_spectrum():
     # No repetition inside the record: the frequency grid's period is at least the duration.
     assert synthesis.n_fft * synthesis.grid_step >= 10800.0
     omega = np.linspace(0.01, 6.0, 200001)
-    m0 = np.trapezoid(sea.spectral_density(omega), omega)
+    m0 = scipy.integrate.trapezoid(sea.spectral_density(omega), omega)
     assert synthesis.variance == pytest.approx(m0, rel=0.005)  # the band keeps all but ~0.2 %
     # Over one repetition period the record's variance is exactly the components' sum of a^2 / 2.
     elevation, _ = synthesis.elevation(synthesis.n_fft)
