@@ -343,3 +343,12 @@ def test_report_command_makes_figures_and_summary(serial):
 def test_report_of_an_unfinished_campaign_is_refused(tmp_path):
     done = tlp_ti_command("report", str(tmp_path), cwd=tmp_path)
     assert done.returncode == 1 and "results.nc not found" in done.stderr
+
+
+def test_an_existing_scheduler_is_used(serial, tmp_path):
+    from distributed import LocalCluster
+
+    path, _, results = serial
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        merged = run_campaign(load_campaign(path), tmp_path / "out", chunk_size=6, scheduler=cluster.scheduler_address, progress=False)
+    assert_same_results(tlp_ti.open_results(merged).drop_attrs(), results.drop_attrs())
