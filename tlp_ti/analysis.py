@@ -31,8 +31,9 @@ def harmonic_fit(time, signal, frequency: float, axis: int = -1):
 
 def phase_lead(phase_signal, phase_reference):
     """Lead of a signal over a reference, in periods, wrapped into (-1/2, 1/2]."""
-    lead = (np.asarray(phase_reference) - np.asarray(phase_signal)) / (2.0 * np.pi)
-    return -((-lead + 0.5) % 1.0 - 0.5)
+    from .statistics import wrap_periods
+
+    return wrap_periods(np.subtract(phase_reference, phase_signal) / (2.0 * np.pi))
 
 
 def _case_windows(ds: xr.Dataset, periods: np.ndarray, window, last_periods):
@@ -203,8 +204,7 @@ def random_sea_statistics(ds: xr.Dataset, spinup: float = 0.0, segment_duration:
         # tethers are nearly straight; the lead at the sea's own peak frequency is reported too.
         wave_peak = 1.0 / xr.where(ds["sea_spectrum"] == "regular", ds["sea_wave_period"], ds["sea_peak_period"])
         at_wave_peak = transfer.phase.sel(frequency=wave_peak, method="nearest")
-        lead = at_wave_peak / (2.0 * np.pi)
-        result["phase_lead_wave_peak"] = (-((-lead + 0.5) % 1.0 - 0.5)).drop_vars("frequency", errors="ignore")
+        result["phase_lead_wave_peak"] = statistics.wrap_periods(at_wave_peak / (2.0 * np.pi)).drop_vars("frequency", errors="ignore")
         result["lag_seconds"] = statistics.cross_correlation_lag(x, y, dim="time")
     if "curved" in models and "straight" in models:
         result["amplification_vs_straight"] = summary.restoring_force_std.sel(model="curved", drop=True) / summary.restoring_force_std.sel(

@@ -167,8 +167,8 @@ def transfer_function(
     return ds
 
 
-def _wrap_periods(lead):
-    """Wrap a lead in periods into (-1/2, 1/2]."""
+def wrap_periods(lead):
+    """Wrap a lead in periods into (-1/2, 1/2] (numbers, arrays or DataArrays)."""
     return -((-lead + 0.5) % 1.0 - 0.5)
 
 
@@ -183,7 +183,7 @@ def phase_lead_at_peak(tf: xr.Dataset) -> xr.DataArray:
     valid = tf["frequency"] > 0
     # argmax refuses all-NaN slices; -inf lets those pick a bin whose phase is NaN anyway.
     peak = spectrum.where(valid).fillna(-np.inf).argmax("frequency")
-    lead = _wrap_periods(phase.isel(frequency=peak) / (2.0 * np.pi))
+    lead = wrap_periods(phase.isel(frequency=peak) / (2.0 * np.pi))
     lead = lead.where(np.isfinite(spectrum.isel(frequency=peak)))
     lead.name = "phase_lead_at_peak"
     lead.attrs = _attributes("phase_lead_at_peak")
@@ -202,7 +202,7 @@ def energy_weighted_phase_lead(tf: xr.Dataset) -> xr.DataArray:
     phasor = np.exp(1j * tf["phase"].fillna(0.0))
     mean = (weight * phasor).sum("frequency")
     total = weight.sum("frequency")
-    lead = _wrap_periods(xr.apply_ufunc(np.angle, mean) / (2.0 * np.pi)).where(total > 0)
+    lead = wrap_periods(xr.apply_ufunc(np.angle, mean) / (2.0 * np.pi)).where(total > 0)
     lead.name = "energy_weighted_phase_lead"
     lead.attrs = _attributes("energy_weighted_phase_lead")
     return lead
