@@ -94,7 +94,8 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
     n_rows = len(cases) * len(models)
     max_nodes = max(case.segments for case in cases)
     n_points = -(-(max_nodes + 1) // ROW_PADDING) * ROW_PADDING
-    constants = [_case_constants(case, _row_time_step(case, history_interval)[0]) for case in cases]
+    steps_of = [_row_time_step(case, history_interval) for case in cases]
+    constants = [_case_constants(case, dt) for case, (dt, _) in zip(cases, steps_of)]
     max_elements = max(len(table) for _, table in constants)
     max_elements += max_elements % 2  # morison() takes elements in pairs
     row_float = np.zeros((n_rows, K.N_ROW_FLOAT), dtype=dtype)
@@ -107,7 +108,7 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
     steps_per_sample = np.zeros(len(cases), dtype=np.int64)
 
     for case_index, case in enumerate(cases):
-        dt, steps = _row_time_step(case, history_interval)
+        dt, steps = steps_of[case_index]
         time_steps[case_index] = dt
         steps_per_sample[case_index] = steps
         floats, element_table = constants[case_index]
