@@ -313,6 +313,7 @@ def run_chunk(campaign: Campaign, start: int, stop: int, threads: int | None = N
     Taichi in this process on first use: once per Dask worker."""
     from . import init
     from .analysis import random_sea_statistics
+    from .dataset import attributes
     from .engine import simulate
 
     init(arch="cpu", threads=threads)
@@ -332,7 +333,7 @@ def run_chunk(campaign: Campaign, start: int, stop: int, threads: int | None = N
     per_case = random_sea_statistics(ds, spinup=campaign.spinup)
     ds = ds.merge(per_case[[name for name in per_case.data_vars if name not in ds]])
     ds = ds.assign_coords(case=np.arange(start, stop, dtype=np.int64), seed=("case", np.array([s for _, s in built], dtype=np.int64)))
-    ds["seed"].attrs.update({"units": "1", "long_name": "seed of the case's sampled parameters: SeedSequence([campaign seed, case])"})
+    ds["seed"].attrs.update(attributes("seed"))
     return ds.load()
 
 
@@ -485,10 +486,11 @@ def _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner
 
 
 def merge_chunks(folder, campaign: Campaign | None = None) -> Path:
-    """Concatenate the chunk files along ``case`` into ``results.nc``."""
+    """Concatenate the chunk files along ``case`` into ``results.nc`` (chunks are in case order,
+    so the merged case numbers are the campaign's)."""
     import xarray as xr
 
-    from .dataset import write_netcdf
+    from .dataset import concatenate_cases, write_netcdf
 
     folder = Path(folder)
     manifest = read_manifest(folder)
@@ -496,14 +498,10 @@ def merge_chunks(folder, campaign: Campaign | None = None) -> Path:
     for chunk in manifest["chunks"]:
         with xr.open_dataset(folder / chunk["file"], engine="netcdf4") as part:
             parts.append(part.load())
-    merged = xr.concat(parts, dim="case", data_vars="minimal", coords="minimal", compat="override", join="outer")
-    merged.attrs = dict(parts[0].attrs)
-    merged.attrs["wall_seconds"] = float(sum(p.attrs.get("wall_seconds", 0.0) for p in parts))
+    merged = concatenate_cases(parts)
     if campaign is not None:
         merged.attrs["campaign_file"] = campaign.text
-    from .dataset import _summarise_solver
-
-    return write_netcdf(_summarise_solver(merged), folder / RESULTS)
+    return write_netcdf(merged, folder / RESULTS)
 
 
 def campaign_status(folder) -> str:

@@ -226,6 +226,7 @@ VARIABLES: dict[str, dict] = {
     "solver_time_step": {"units": "s", "long_name": "time step used"},
     "solver_courant_number": {"units": "1", "long_name": "Courant number c dt / dz used"},
     "initial_surge": {"units": "m", "long_name": "surge at t = 0"},
+    "seed": {"units": "1", "long_name": "seed of the case's sampled parameters: SeedSequence([campaign seed, case])"},
     "initial_surge_velocity": {"units": "m s-1", "long_name": "surge velocity at t = 0"},
 }
 
@@ -486,11 +487,12 @@ def _summarise_solver(ds: xr.Dataset) -> xr.Dataset:
 
 
 def concatenate_cases(parts) -> xr.Dataset:
-    """One Dataset from sub-batch Datasets of the same run, cases renumbered in order."""
+    """One Dataset from sub-batch Datasets of the same run (or a campaign's chunks), cases
+    renumbered in order, attributes from the first part and the registry."""
     combined = xr.concat(parts, dim="case", data_vars="minimal", coords="minimal", compat="override", join="outer")
     combined = combined.assign_coords(case=np.arange(combined.sizes["case"], dtype=np.int64))
     combined.attrs = dict(parts[0].attrs)
-    combined.attrs["wall_seconds"] = float(sum(p.attrs["wall_seconds"] for p in parts))
+    combined.attrs["wall_seconds"] = float(sum(p.attrs.get("wall_seconds", 0.0) for p in parts))
     for name in combined.variables:
         combined[name].attrs = dict(attributes(name))
     return _summarise_solver(combined)
