@@ -25,6 +25,7 @@ def main(argv=None):
 
     import tlp_ti
     from tlp_ti import engine
+    from tlp_ti.engine import batch as packing
 
     if args.engine == "taichi":
         tlp_ti.init()
@@ -38,7 +39,7 @@ def main(argv=None):
         tlp_ti.simulate(cases[:batch], duration=10.0, history_interval=0.5, history=False)
 
     synthesis_seconds = 0.0
-    original = engine._wave_table
+    original = packing._wave_table
 
     def timed_wave_table(case, duration):
         nonlocal synthesis_seconds
@@ -47,7 +48,7 @@ def main(argv=None):
         synthesis_seconds += time.perf_counter() - started
         return table
 
-    engine._wave_table = timed_wave_table
+    packing._wave_table = timed_wave_table
     started = time.perf_counter()
     ds = tlp_ti.simulate(cases, duration=args.duration, history_interval=0.5, history=False, spinup=300.0, engine=args.engine)
     wall = time.perf_counter() - started

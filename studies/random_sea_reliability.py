@@ -22,7 +22,7 @@ import tlp_ti
 from tlp_ti.analysis import ensemble_statistics, random_sea_statistics
 from tlp_ti.dataset import write_netcdf
 from tlp_ti.plots import extreme_loads
-from tlp_ti.statistics import capacity_for_exceedance
+from tlp_ti.analysis.statistics import capacity_for_exceedance
 
 
 def main(argv=None):

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import tlp_ti
-from tlp_ti import engine, kernels
+from tlp_ti import engine
+from tlp_ti.engine import layout
 
 REPOSITORY = Path(__file__).resolve().parents[1]
 OUTPUTS = ("surge", "surge_velocity", "top_slope", "restoring_force", "hydrodynamic_force", "mechanical_energy")
@@ -57,7 +58,7 @@ def test_a_diverging_case_is_flagged_and_the_others_finish():
     # Force case 1's tether past its stability limit (Courant number 0.9 * 1.5): the scheme must blow up.
     sabotaged = engine.pack(cases, ("curved", "straight"), 60.0, 0.25)
     curved_row = 1 * 2 + 0
-    sabotaged.row_float[curved_row, kernels.F_HALF_LAPLACIAN] *= 1.5**2
+    sabotaged.row_float[curved_row, layout.F_HALF_LAPLACIAN] *= 1.5**2
     ds = tlp_ti.dataset.build_dataset(engine.run(sabotaged))
     assert ds.status.values.tolist() == [0, 1, 0]
     assert ds.model_status.sel(case=1).values.tolist() == [1, 0]
@@ -104,7 +105,7 @@ def test_kernels_stay_in_bounds_under_taichi_debug_mode():
     script = textwrap.dedent(
         """
         import dataclasses, numpy as np, tlp_ti
-        from tlp_ti.platform import simiu_carasso_1985
+        from tlp_ti.physics.platform import simiu_carasso_1985
         tlp_ti.init(arch="cpu", debug=True)
         cases = [tlp_ti.paper_case(**{"tether.length": 300.0, "solver.nodes": 7}),
                  tlp_ti.paper_case(**{"platform.slices_per_column": 2, "solver.nodes": 13})]

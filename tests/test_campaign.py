@@ -15,8 +15,8 @@ import pytest
 import xarray as xr
 
 import tlp_ti
-from tlp_ti import campaign as campaigns
-from tlp_ti.campaign import CampaignError, load_campaign, parse_campaign, run_campaign, run_chunk
+from tlp_ti import campaigns
+from tlp_ti.campaigns import CampaignError, load_campaign, parse_campaign, run_campaign, run_chunk
 
 REPOSITORY = Path(__file__).resolve().parents[1]
 RESULT_VARIABLES = ("surge_std", "restoring_force_max", "amplification", "phase_lead_wave_peak", "status")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tlp_ti
-from tlp_ti.sea import GRAVITY, Sea, wave_number
+from tlp_ti.physics.sea import GRAVITY, Sea, wave_number
 
 
 def test_preset_hull_matches_the_paper_data():

@@ -10,7 +10,7 @@ import tlp_ti
 from tlp_ti.analysis import harmonic_response
 from tlp_ti.dataset import sea_surface_elevation
 from tlp_ti.engine import hull_groups
-from tlp_ti.sea import Sea
+from tlp_ti.physics.sea import Sea
 
 JONSWAP = {"sea.spectrum": "jonswap", "sea.significant_height": 12.0, "sea.peak_period": 14.0}
 
@@ -106,7 +106,7 @@ def test_wave_table_interpolation_error_is_far_below_half_a_percent_of_the_force
     synthesis = case.sea.synthesis(600.0)
     groups = hull_groups(case)
     phase = synthesis.wave_number[None, :, None] * groups["x"][:, None, None] - synthesis.omega[None, :, None] * t + synthesis.phase[None, :, None]
-    from tlp_ti.sea import depth_attenuation
+    from tlp_ti.physics.sea import depth_attenuation
 
     weight = synthesis.amplitude * synthesis.omega * depth_attenuation(synthesis.wave_number[None, :], groups["depth"][:, None], math.inf)
     velocity = np.sum(weight[:, :, None] * np.cos(phase), axis=1)

@@ -5,7 +5,7 @@ import pytest
 import scipy.stats
 import xarray as xr
 
-from tlp_ti.report import extreme_load_fit, infer_swept_keys, make_report, response_by_key
+from tlp_ti.campaigns.report import extreme_load_fit, infer_swept_keys, make_report, response_by_key
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 LENGTHS = (300.0, 1200.0)

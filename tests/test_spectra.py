@@ -5,7 +5,7 @@ import warnings
 import numpy as np
 import pytest
 
-from tlp_ti import spectra
+from tlp_ti.physics import spectra
 from tlp_ti.errors import ParameterError
 
 

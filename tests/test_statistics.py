@@ -3,7 +3,7 @@ import pytest
 import scipy.stats
 import xarray as xr
 
-from tlp_ti import statistics as S
+from tlp_ti.analysis import statistics as S
 
 DT = 0.5
 DURATION = 3 * 3600.0

@@ -7,25 +7,32 @@
     tlp_ti.write_netcdf(ds, "runs.nc")
 """
 
-__version__ = "0.1.0"
-
-import os as _os  # noqa: E402
+import os as _os
 
 # Taichi prints a banner when imported and asks the network for its latest version in ti.init;
 # neither belongs in a library's output. Users can still switch both on in their environment.
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 _os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
-from .case import Case, InitialState, Solver, paper_case  # noqa: E402
-from .current import Current  # noqa: E402
+from ._version import __version__  # noqa: E402
 from .dataset import VARIABLES, open_results, write_netcdf  # noqa: E402
-from .engine import pack, run, simulate  # noqa: E402
+from .engine import init, pack, run  # noqa: E402
 from .errors import ParameterError, StabilityError  # noqa: E402
-from .motion import PrescribedMotion  # noqa: E402
-from .platform import MorisonElement, Platform, platform_preset, simiu_carasso_1985  # noqa: E402
-from .runtime import init  # noqa: E402
-from .sea import Sea  # noqa: E402
-from .tether import Tether  # noqa: E402
+from .physics import (  # noqa: E402
+    Case,
+    Current,
+    InitialState,
+    MorisonElement,
+    Platform,
+    PrescribedMotion,
+    Sea,
+    Solver,
+    Tether,
+    paper_case,
+    platform_preset,
+    simiu_carasso_1985,
+)
+from .simulation import simulate  # noqa: E402
 
 __all__ = [
     "Case",
@@ -40,6 +47,7 @@ __all__ = [
     "StabilityError",
     "Tether",
     "VARIABLES",
+    "__version__",
     "init",
     "open_results",
     "pack",

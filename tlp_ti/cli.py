@@ -42,7 +42,7 @@ def parse_overrides(items) -> dict:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from . import __version__
+    from ._version import __version__
 
     parser = argparse.ArgumentParser(prog="tlp-ti", description="Coupled tether/platform surge of tension-leg platforms.")
     parser.add_argument("--version", action="version", version=f"tlp_ti {__version__}")
@@ -83,9 +83,9 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def run_paper(args) -> int:
-    from .case import paper_case
+    from .physics.case import paper_case
     from .paper import PaperOutput, format_findings, run_paper_study, split_overrides
-    from .runtime import ARCHES, init
+    from .engine.runtime import ARCHES, init
 
     case_values, output_values = split_overrides(parse_overrides(args.set))
     if args.duration is not None:
@@ -111,7 +111,8 @@ def run_paper(args) -> int:
 
 
 def run_campaign_command(args) -> int:
-    from .campaign import load_campaign, run_campaign
+    from .campaigns.config import load_campaign
+    from .campaigns.runner import run_campaign
 
     campaign = load_campaign(args.file)
     try:
@@ -125,7 +126,7 @@ def run_campaign_command(args) -> int:
             progress=not args.no_progress,
         )
     except KeyboardInterrupt:
-        from .campaign import campaign_status
+        from .campaigns.runner import campaign_status
 
         print("\ntlp-ti: interrupted; finished chunks are kept, run the same command again to continue", file=sys.stderr)
         try:
@@ -138,18 +139,16 @@ def run_campaign_command(args) -> int:
 
 
 def status_command(args) -> int:
-    from .campaign import campaign_status
+    from .campaigns.runner import campaign_status
 
     print(campaign_status(args.folder))
     return 0
 
 
 def report_command(args) -> int:
-    from pathlib import Path
-
-    from .campaign import RESULTS
+    from .campaigns.report import make_report
+    from .campaigns.runner import RESULTS
     from .dataset import open_results
-    from .report import make_report
 
     path = Path(args.folder) / RESULTS
     if not path.exists():
@@ -163,7 +162,7 @@ def report_command(args) -> int:
 
 
 def main(argv=None) -> int:
-    from .campaign import CampaignError
+    from .campaigns.config import CampaignError
 
     parser = _parser()
     args = parser.parse_args(argv)

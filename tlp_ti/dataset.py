@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import kernels as K
+from .engine import layout
 
 CONVENTIONS = "CF-1.11"
 REFERENCES = (
@@ -260,6 +260,13 @@ def attributes(name: str) -> dict:
         raise KeyError(f"{name!r} is not in tlp_ti.dataset.VARIABLES; add it there with units and long_name") from None
 
 
+def with_attributes(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` with the registry attributes on every variable and coordinate (in place)."""
+    for name in ds.variables:
+        ds[name].attrs.update(attributes(name))
+    return ds
+
+
 def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
     def column(getter, dtype=float):
         return np.array([getter(c) for c in cases], dtype=dtype)
@@ -339,21 +346,21 @@ def _summary(values):
 def _history_variables(raw, count_tension) -> dict:
     packed = raw.packed
     n_cases, n_models = len(packed.cases), len(packed.models)
-    samples = raw.samples.reshape(n_cases, n_models, packed.n_samples, K.N_OUTPUT).astype(np.float64)
+    samples = raw.samples.reshape(n_cases, n_models, packed.n_samples, layout.N_OUTPUT).astype(np.float64)
     row_status = raw.status.reshape(n_cases, n_models)
     diverged_time = np.full((n_cases, n_models), np.nan)
     for case_index, model_index in zip(*np.nonzero(row_status)):
-        finite = np.isfinite(samples[case_index, model_index, :, K.O_SURGE])
+        finite = np.isfinite(samples[case_index, model_index, :, layout.O_SURGE])
         first_bad = int(np.argmin(finite)) if not finite.all() else packed.n_samples - 1
         diverged_time[case_index, model_index] = first_bad * packed.history_interval
     dims = ("case", "model", "time")
     return {
-        "surge": (dims, samples[..., K.O_SURGE]),
-        "surge_velocity": (dims, samples[..., K.O_SURGE_VELOCITY]),
-        "top_slope": (dims, samples[..., K.O_TOP_SLOPE]),
-        "restoring_force": (dims, count_tension[:, None, None] * samples[..., K.O_TOP_SLOPE]),
-        "hydrodynamic_force": (dims, samples[..., K.O_HYDRODYNAMIC_FORCE]),
-        "mechanical_energy": (dims, samples[..., K.O_ENERGY]),
+        "surge": (dims, samples[..., layout.O_SURGE]),
+        "surge_velocity": (dims, samples[..., layout.O_SURGE_VELOCITY]),
+        "top_slope": (dims, samples[..., layout.O_TOP_SLOPE]),
+        "restoring_force": (dims, count_tension[:, None, None] * samples[..., layout.O_TOP_SLOPE]),
+        "hydrodynamic_force": (dims, samples[..., layout.O_HYDRODYNAMIC_FORCE]),
+        "mechanical_energy": (dims, samples[..., layout.O_ENERGY]),
         "sea_surface_elevation": (
             ("case", "time"),
             np.stack([sea_surface_elevation(c, packed.times, e) for c, e in zip(packed.cases, packed.elevation_tables)]),
@@ -363,7 +370,7 @@ def _history_variables(raw, count_tension) -> dict:
 
 
 def _statistics_variables(raw, count_tension) -> dict:
-    from .collectors import STATISTIC_CHANNELS
+    from .engine.collectors import STATISTIC_CHANNELS
 
     packed = raw.packed
     stats = raw.statistics
@@ -397,7 +404,7 @@ def sea_surface_elevation(case, times, elevation_table=None) -> np.ndarray:
     points, exact on them), with the sea's fade-in ramp. ``elevation_table`` is the record of a
     run (``PackedBatch.elevation_tables``); without it the sea is synthesised for a run that
     ends at the last time."""
-    from .sea import hermite
+    from .physics.sea import hermite
 
     times = np.asarray(times, dtype=float)
     sea = case.sea
@@ -415,7 +422,7 @@ def build_dataset(raw, history: str | None = None) -> xr.Dataset:
     statistics mode the per-case, per-model statistics and decimated series."""
     import taichi
 
-    from . import __version__
+    from ._version import __version__
 
     packed = raw.packed
     cases, models = packed.cases, packed.models

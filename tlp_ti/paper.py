@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import frequency_response, steady_state_summary
-from .case import Case, paper_case
+from .analysis.harmonic import frequency_response, steady_state_summary
+from .physics.case import Case, paper_case
 from .errors import ParameterError, check_bool, check_number
 
 FREQUENCY_PERIOD_RANGE = (5.0, 200.0)
@@ -100,7 +100,7 @@ def run_paper_study(output_folder, case: Case | None = None, output: PaperOutput
     ``output_folder`` (created if missing), and return the results and the table of findings."""
     from . import plots
     from .dataset import write_netcdf
-    from .engine import simulate
+    from .simulation import simulate
 
     case = case or paper_case()
     output = output or PaperOutput()

@@ -29,7 +29,7 @@ import scipy.signal
 import scipy.stats
 import xarray as xr
 
-from .dataset import VARIABLES
+from ..dataset import VARIABLES
 
 # name -> attributes. Dimensionless quantities carry units "1". The registry's units are those
 # for dimensionless inputs (such as Y/L or the top slope); see _INPUT_UNITS for the exceptions.

@@ -1,4 +1,4 @@
-"""Parametric campaigns: a TOML file -> cases -> chunks -> NetCDF, resumable, serial or on Dask.
+"""Campaign files: a TOML file -> validated cases (sweeps, zips, sampled parameters, realizations).
 
 File layout: sections ``campaign``, ``platform``, ``tether``, ``sea``, ``current``, ``motion``,
 ``solver``, ``output`` with the dotted names of ``--set`` (``tether.length``, ``sea.peak_period``).
@@ -26,19 +26,16 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import hashlib
-import itertools
 import json
 import math
-import os
-import shutil
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .case import MODELS, Case, paper_case
-from .errors import ParameterError
+from ..physics.case import MODELS, Case, paper_case
+from ..errors import ParameterError
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -50,11 +47,6 @@ SECTIONS = ("campaign",) + CASE_SECTIONS + ("output",)
 CAMPAIGN_KEYS = ("name", "seed", "models", "duration", "spinup", "zip")
 OUTPUT_KEYS = ("history_interval", "spectral_interval")
 DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("median", "sigma")}
-# Output sampling when the file asks for statistics only.
-STATISTICS_INTERVAL = 0.5
-MANIFEST = "manifest.json"
-RESULTS = "results.nc"
-CHUNKS = "chunks"
 
 
 class CampaignError(ValueError):
@@ -300,224 +292,3 @@ def _check_distribution(file, key, table):
     if kind == "lognormal" and not table["median"] > 0:
         raise CampaignError(file, f"{key}.median", f"must be > 0, got {table['median']!r}")
     return dict(table)
-
-
-# Running -----------------------------------------------------------------------------------
-def chunk_ranges(n_cases: int, chunk_size: int) -> list[tuple[int, int]]:
-    return [(start, min(start + chunk_size, n_cases)) for start in range(0, n_cases, chunk_size)]
-
-
-def run_chunk(campaign: Campaign, start: int, stop: int, threads: int | None = None):
-    """Simulate cases [start, stop) and return their Dataset (statistics per case and model,
-    the random-sea statistics per case, and histories if the campaign asks for them). Starts
-    Taichi in this process on first use: once per Dask worker."""
-    from . import init
-    from .analysis import random_sea_statistics
-    from .dataset import attributes
-    from .engine import simulate
-
-    init(arch="cpu", threads=threads)
-    built = [campaign.case(index) for index in range(start, stop)]
-    cases = [case for case, _ in built]
-    history = campaign.history_interval is not None
-    interval = campaign.history_interval if history else STATISTICS_INTERVAL
-    ds = simulate(
-        cases,
-        duration=campaign.duration,
-        models=campaign.models,
-        history_interval=interval,
-        history=history,
-        spinup=campaign.spinup,
-        spectral_interval=max(campaign.spectral_interval, interval),
-    )
-    per_case = random_sea_statistics(ds, spinup=campaign.spinup)
-    ds = ds.merge(per_case[[name for name in per_case.data_vars if name not in ds]])
-    ds = ds.assign_coords(case=np.arange(start, stop, dtype=np.int64), seed=("case", np.array([s for _, s in built], dtype=np.int64)))
-    ds["seed"].attrs.update(attributes("seed"))
-    return ds.load()
-
-
-def _atomic_json(path: Path, content: dict):
-    from .dataset import atomic_output
-
-    with atomic_output(path) as temporary:
-        with open(temporary, "w") as handle:
-            json.dump(content, handle, indent=1)
-
-
-def read_manifest(folder) -> dict | None:
-    path = Path(folder) / MANIFEST
-    if not path.exists():
-        return None
-    return json.loads(path.read_text())
-
-
-def _prepare_folder(folder: Path, campaign: Campaign, chunk_size: int, fresh: bool) -> dict:
-    """Create or reuse the output folder and its manifest; refuse a manifest of another file."""
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        probe = folder / ".tlp-ti-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as error:
-        raise OSError(f"output folder {str(folder)!r} cannot be written: {error.strerror or error}") from None
-    manifest = read_manifest(folder)
-    if manifest is not None and fresh:
-        shutil.rmtree(folder / CHUNKS, ignore_errors=True)
-        for name in (MANIFEST, RESULTS):
-            (folder / name).unlink(missing_ok=True)
-        manifest = None
-    if manifest is not None:
-        if manifest["identity"] != campaign.identity:
-            raise CampaignError(
-                campaign.file,
-                "file",
-                f"differs from the one that started {folder} (campaign {manifest['campaign']!r}); "
-                "rerun with --fresh to discard its results and start over",
-            )
-        if manifest["chunk_size"] != chunk_size:
-            raise CampaignError(
-                campaign.file,
-                "--chunk-size",
-                f"{chunk_size} differs from the {manifest['chunk_size']} that {folder} was started with; keep it or use --fresh",
-            )
-        return manifest
-    ranges = chunk_ranges(campaign.n_cases, chunk_size)
-    manifest = {
-        "campaign": campaign.name,
-        "file": str(campaign.file),
-        "identity": campaign.identity,
-        "cases": campaign.n_cases,
-        "chunk_size": chunk_size,
-        "chunks": [{"file": f"{CHUNKS}/chunk-{i:05d}.nc", "start": a, "stop": b, "done": False} for i, (a, b) in enumerate(ranges)],
-    }
-    (folder / CHUNKS).mkdir(exist_ok=True)
-    _atomic_json(folder / MANIFEST, manifest)
-    return manifest
-
-
-def _pending(folder: Path, manifest: dict) -> list[int]:
-    return [i for i, chunk in enumerate(manifest["chunks"]) if not (chunk["done"] and (folder / chunk["file"]).exists())]
-
-
-def _finish_chunk(folder: Path, manifest: dict, index: int, ds, campaign: Campaign):
-    from .dataset import write_netcdf
-
-    ds.attrs.update({"campaign_name": campaign.name, "swept_keys": _coordinate_names(campaign.swept_keys)})
-    write_netcdf(ds, folder / manifest["chunks"][index]["file"])
-    manifest["chunks"][index]["done"] = True
-    _atomic_json(folder / MANIFEST, manifest)
-
-
-def _coordinate_names(keys) -> list[str]:
-    return [key.replace(".", "_") for key in keys]
-
-
-def run_campaign(
-    campaign: Campaign,
-    folder,
-    chunk_size: int = 50,
-    workers: int | None = None,
-    scheduler: str | None = None,
-    fresh: bool = False,
-    progress: bool = True,
-    chunk_runner=None,
-) -> Path:
-    """Run every chunk not yet done, then merge them into ``folder/results.nc``.
-
-    Serial by default; ``workers`` starts a dask.distributed LocalCluster of that many worker
-    processes (one thread each, Taichi started once per worker), ``scheduler`` uses an existing
-    cluster. A chunk is written (to a temporary name, then renamed) and marked done in the
-    manifest as soon as it finishes, so an interrupted run resumes where it stopped."""
-    from tqdm import tqdm
-
-    folder = Path(folder)
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise CampaignError(campaign.file, "--chunk-size", f"must be an integer >= 1, got {chunk_size!r}")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise CampaignError(campaign.file, "--workers", f"must be an integer >= 1, got {workers!r}")
-    runner = chunk_runner or run_chunk
-    manifest = _prepare_folder(folder, campaign, chunk_size, fresh)
-    pending = _pending(folder, manifest)
-    done_cases = campaign.n_cases - sum(manifest["chunks"][i]["stop"] - manifest["chunks"][i]["start"] for i in pending)
-    bar = tqdm(total=campaign.n_cases, initial=done_cases, unit="case", disable=not progress, desc=campaign.name, smoothing=0.1)
-    try:
-        if pending and workers is None and scheduler is None:
-            for index in pending:
-                chunk = manifest["chunks"][index]
-                ds = runner(campaign, chunk["start"], chunk["stop"])
-                _finish_chunk(folder, manifest, index, ds, campaign)
-                bar.update(chunk["stop"] - chunk["start"])
-        elif pending:
-            _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner, bar)
-    finally:
-        bar.close()
-    return merge_chunks(folder, campaign)
-
-
-def _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner, bar):
-    from distributed import Client, LocalCluster, as_completed
-
-    cluster = None
-    if scheduler is None:
-        # Worker processes are spawned, never forked: a child forked after ti.init hangs.
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    client = Client(cluster if cluster is not None else scheduler)
-    threads = max(1, (os.cpu_count() or 1) // workers) if workers else None
-    try:
-        futures = {}
-        for index in pending:
-            chunk = manifest["chunks"][index]
-            future = client.submit(runner, campaign, chunk["start"], chunk["stop"], threads, key=f"{campaign.name}-chunk-{index}-{campaign.identity[:12]}", pure=False)
-            futures[future] = index
-        for future in as_completed(futures):
-            index = futures[future]
-            chunk = manifest["chunks"][index]
-            _finish_chunk(folder, manifest, index, future.result(), campaign)
-            bar.update(chunk["stop"] - chunk["start"])
-    except BaseException:
-        for future in futures:
-            future.cancel()
-        raise
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-def merge_chunks(folder, campaign: Campaign | None = None) -> Path:
-    """Concatenate the chunk files along ``case`` into ``results.nc`` (chunks are in case order,
-    so the merged case numbers are the campaign's)."""
-    import xarray as xr
-
-    from .dataset import concatenate_cases, write_netcdf
-
-    folder = Path(folder)
-    manifest = read_manifest(folder)
-    parts = []
-    for chunk in manifest["chunks"]:
-        with xr.open_dataset(folder / chunk["file"], engine="netcdf4") as part:
-            parts.append(part.load())
-    merged = concatenate_cases(parts)
-    if campaign is not None:
-        merged.attrs["campaign_file"] = campaign.text
-    return write_netcdf(merged, folder / RESULTS)
-
-
-def campaign_status(folder) -> str:
-    folder = Path(folder)
-    manifest = read_manifest(folder)
-    if manifest is None:
-        raise FileNotFoundError(f"{folder} holds no campaign ({MANIFEST} not found)")
-    pending = set(_pending(folder, manifest))
-    chunks = manifest["chunks"]
-    done = [c for i, c in enumerate(chunks) if i not in pending]
-    cases_done = sum(c["stop"] - c["start"] for c in done)
-    lines = [
-        f"campaign {manifest['campaign']!r} from {manifest['file']}",
-        f"chunks done: {len(done)} of {len(chunks)} ({cases_done} of {manifest['cases']} cases, chunk size {manifest['chunk_size']})",
-    ]
-    if pending:
-        lines.append("pending chunks: " + ", ".join(str(i) for i in sorted(pending)))
-    lines.append(f"{RESULTS}: " + ("written" if (folder / RESULTS).exists() and not pending else "not yet written"))
-    return "\n".join(lines)

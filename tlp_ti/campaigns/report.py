@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .plots import CURVED_COLOUR, STRAIGHT_COLOUR, _pyplot, _save
+from ..plots import CURVED_COLOUR, STRAIGHT_COLOUR, _pyplot, _save
 
 # Per-case responses summarised against each swept parameter, with their labels in tables and legends.
 RESPONSES = {
@@ -154,7 +154,7 @@ def response_by_key(results: xr.Dataset, key: str, confidence: float = 0.95, see
     value; for bins, the mean of the key over the bin's valid cases) and, for a sampled key,
     ``bin_low`` and ``bin_high``. The attribute ``sampled`` says which.
     """
-    from . import statistics
+    from ..analysis import statistics
 
     _check_results(results)
     if key not in _case_coordinates(results):
@@ -213,7 +213,7 @@ def response_by_key(results: xr.Dataset, key: str, confidence: float = 0.95, see
 def extreme_load_fit(results: xr.Dataset, capacity=None, fractile: float = FRACTILE) -> xr.Dataset:
     """One Gumbel law per model fitted to ``restoring_force_max`` of all valid cases
     (:func:`tlp_ti.statistics.gumbel_extremes` along ``case``), with ``valid_cases`` per model."""
-    from . import statistics
+    from ..analysis import statistics
 
     _check_results(results)
     maxima = results["restoring_force_max"].where(results["status"] == 0)
@@ -513,7 +513,7 @@ def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, con
         f"![extreme loads]({paths['fig_extreme_loads'].name})",
         "",
     ]
-    from .dataset import atomic_output
+    from ..dataset import atomic_output
 
     report = folder / "report.md"
     with atomic_output(report) as temporary:

@@ -1,4 +1,5 @@
-"""Batches cases onto the kernels: sizes, time steps, packing, launches, status flags.
+"""Packs a batch of cases into rows of arrays for either engine: sizes, time steps, per-row
+constants, initial states, wave tables; the packed batch and the raw result both engines return.
 
 A batch has one row per (case, model), case-major. All rows share the output time grid
 ``t_s = s * history_interval``; each row's time step divides that interval exactly.
@@ -11,16 +12,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernels as K
-from .case import Case, check_models, check_run_settings
-from .collectors import HistoryCollector, StatisticsCollector
-from .errors import ParameterError
+from ..errors import ParameterError
+from ..physics.case import Case, check_models, check_run_settings
+from . import layout
 
 # Points per row are padded to a multiple of this many values (one 64-byte cache line of f64) so
 # that two threads never write the same cache line.
 ROW_PADDING = 8
-# Largest sample buffer per launch (bytes); longer runs are cut into several launches.
-LAUNCH_BUFFER_BYTES = 32 * 2**20
 # Status codes (see dataset.VARIABLES["status"])
 STATUS_OK, STATUS_DIVERGED = 0, 1
 
@@ -98,12 +96,12 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
     constants = [_case_constants(case, dt) for case, (dt, _) in zip(cases, steps_of)]
     max_elements = max(len(table) for _, table in constants)
     max_elements += max_elements % 2  # morison() takes elements in pairs
-    row_float = np.zeros((n_rows, K.N_ROW_FLOAT), dtype=dtype)
-    row_int = np.zeros((n_rows, K.N_ROW_INT), dtype=np.int32)
-    elements = np.zeros((n_rows, max_elements, K.N_ELEMENT), dtype=dtype)
+    row_float = np.zeros((n_rows, layout.N_ROW_FLOAT), dtype=dtype)
+    row_int = np.zeros((n_rows, layout.N_ROW_INT), dtype=np.int32)
+    elements = np.zeros((n_rows, max_elements, layout.N_ELEMENT), dtype=dtype)
     y = np.zeros((n_rows, n_points), dtype=dtype)
     v = np.zeros((n_rows, n_points), dtype=dtype)
-    platform_state = np.zeros((n_rows, K.N_PLATFORM), dtype=dtype)
+    platform_state = np.zeros((n_rows, layout.N_PLATFORM), dtype=dtype)
     time_steps = np.zeros(len(cases))
     steps_per_sample = np.zeros(len(cases), dtype=np.int64)
 
@@ -117,15 +115,15 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         for model_index, model in enumerate(models):
             row = case_index * len(models) + model_index
             row_float[row] = floats
-            row_int[row] = (K.MODEL_CODES[model], nodes, len(element_table), steps, int(case.sea.is_random))
+            row_int[row] = (layout.MODEL_CODES[model], nodes, len(element_table), steps, int(case.sea.is_random))
             elements[row, : len(element_table)] = element_table
             surge = case.motion.mean_offset if model == "prescribed" else case.initial.surge
             shape, velocity = _initial_tether(case, heights, surge)
             y[row, : nodes + 1] = shape
             v[row, : nodes + 1] = velocity
             if model != "prescribed":
-                platform_state[row, K.P_SURGE] = surge
-                platform_state[row, K.P_VELOCITY] = case.initial.surge_velocity
+                platform_state[row, layout.P_SURGE] = surge
+                platform_state[row, layout.P_VELOCITY] = case.initial.surge_velocity
     waves = [_wave_table(case, duration) for case in cases]
     return PackedBatch(
         cases=cases,
@@ -188,11 +186,11 @@ def _wave_table(case: Case, duration: float):
         groups["x"], groups["depth"], n_grid, inertia_weight=groups["inertia"]
     )
     n_elements = len(groups["x"]) + len(groups["x"]) % 2
-    table = np.zeros((K.W_FIRST_ELEMENT + 2 * n_elements, n_grid))
-    table[K.W_INERTIA] = force
-    table[K.W_INERTIA_RATE] = force_rate
-    table[K.W_FIRST_ELEMENT : K.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = velocity
-    table[K.W_FIRST_ELEMENT + 1 : K.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = acceleration
+    table = np.zeros((layout.W_FIRST_ELEMENT + 2 * n_elements, n_grid))
+    table[layout.W_INERTIA] = force
+    table[layout.W_INERTIA_RATE] = force_rate
+    table[layout.W_FIRST_ELEMENT : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = velocity
+    table[layout.W_FIRST_ELEMENT + 1 : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = acceleration
     return table, synthesis.elevation(n_grid)
 
 
@@ -225,251 +223,47 @@ def _case_constants(case: Case, dt: float):
     drag = tether.drag_constant(rho)
     dz = case.node_spacing
     groups = hull_groups(case)
-    table = np.zeros((len(groups["x"]), K.N_ELEMENT))
-    table[:, K.E_DRAG] = groups["drag"]
-    table[:, K.E_CURRENT] = groups["current"]
+    table = np.zeros((len(groups["x"]), layout.N_ELEMENT))
+    table[:, layout.E_DRAG] = groups["drag"]
+    table[:, layout.E_CURRENT] = groups["current"]
     omega = k = 0.0
     inertia_cos = inertia_sin = 0.0
     if not sea.is_random:
         omega = sea.angular_frequency
         k = sea.wave_number
         velocity_amplitude = omega * sea.amplitude * sea.depth_attenuation(groups["depth"])
-        table[:, K.E_WAVE_COS] = velocity_amplitude * np.cos(k * groups["x"])
-        table[:, K.E_WAVE_SIN] = velocity_amplitude * np.sin(k * groups["x"])
+        table[:, layout.E_WAVE_COS] = velocity_amplitude * np.cos(k * groups["x"])
+        table[:, layout.E_WAVE_SIN] = velocity_amplitude * np.sin(k * groups["x"])
         inertia_weight = groups["inertia"] * omega
-        inertia_cos = np.sum(inertia_weight * table[:, K.E_WAVE_SIN])
-        inertia_sin = np.sum(inertia_weight * table[:, K.E_WAVE_COS])
-    floats = np.zeros(K.N_ROW_FLOAT)
-    floats[K.F_DT] = dt
-    floats[K.F_HALF_LAPLACIAN] = dt * tether.tension / (2.0 * mass * dz * dz)
-    floats[K.F_FOUR_B] = 2.0 * drag * dt / mass
-    floats[K.F_DZ] = dz
-    floats[K.F_MASS] = mass
-    floats[K.F_DRAG] = drag
-    floats[K.F_TENSION] = tether.tension
-    floats[K.F_COUNT] = tether.count
-    floats[K.F_LENGTH] = tether.length
-    floats[K.F_PLATFORM_MASS] = platform.mass + platform.added_mass(rho)
-    floats[K.F_TOP_MASS] = tether.count * mass * dz / 2.0
-    floats[K.F_TOP_DRAG] = tether.count * drag * dz / 2.0
-    floats[K.F_STRAIGHT_STIFFNESS] = tether.straight_stiffness()
-    floats[K.F_WAVE_NUMBER] = k if sea.kinematics_displaced else 0.0
-    floats[K.F_WAVE_FREQUENCY] = omega
-    floats[K.F_WAVE_RAMP] = sea.ramp_duration
-    floats[K.F_INERTIA_COS] = inertia_cos
-    floats[K.F_INERTIA_SIN] = inertia_sin
-    floats[K.F_MOTION_MEAN] = case.motion.mean_offset
-    floats[K.F_MOTION_AMPLITUDE] = case.motion.amplitude
-    floats[K.F_MOTION_FREQUENCY] = 2.0 * math.pi / case.motion.period
-    floats[K.F_MOTION_RAMP] = case.motion.ramp_duration
-    floats[K.F_DIVERGENCE_LIMIT] = 100.0 * tether.length
-    floats[K.F_TOP_STIFFNESS] = tether.count * tether.tension / dz
-    floats[K.F_WAVE_GRID_STEP] = sea.wave_grid_step
+        inertia_cos = np.sum(inertia_weight * table[:, layout.E_WAVE_SIN])
+        inertia_sin = np.sum(inertia_weight * table[:, layout.E_WAVE_COS])
+    floats = np.zeros(layout.N_ROW_FLOAT)
+    floats[layout.F_DT] = dt
+    floats[layout.F_HALF_LAPLACIAN] = dt * tether.tension / (2.0 * mass * dz * dz)
+    floats[layout.F_FOUR_B] = 2.0 * drag * dt / mass
+    floats[layout.F_DZ] = dz
+    floats[layout.F_MASS] = mass
+    floats[layout.F_DRAG] = drag
+    floats[layout.F_TENSION] = tether.tension
+    floats[layout.F_COUNT] = tether.count
+    floats[layout.F_LENGTH] = tether.length
+    floats[layout.F_PLATFORM_MASS] = platform.mass + platform.added_mass(rho)
+    floats[layout.F_TOP_MASS] = tether.count * mass * dz / 2.0
+    floats[layout.F_TOP_DRAG] = tether.count * drag * dz / 2.0
+    floats[layout.F_STRAIGHT_STIFFNESS] = tether.straight_stiffness()
+    floats[layout.F_WAVE_NUMBER] = k if sea.kinematics_displaced else 0.0
+    floats[layout.F_WAVE_FREQUENCY] = omega
+    floats[layout.F_WAVE_RAMP] = sea.ramp_duration
+    floats[layout.F_INERTIA_COS] = inertia_cos
+    floats[layout.F_INERTIA_SIN] = inertia_sin
+    floats[layout.F_MOTION_MEAN] = case.motion.mean_offset
+    floats[layout.F_MOTION_AMPLITUDE] = case.motion.amplitude
+    floats[layout.F_MOTION_FREQUENCY] = 2.0 * math.pi / case.motion.period
+    floats[layout.F_MOTION_RAMP] = case.motion.ramp_duration
+    floats[layout.F_DIVERGENCE_LIMIT] = 100.0 * tether.length
+    floats[layout.F_TOP_STIFFNESS] = tether.count * tether.tension / dz
+    floats[layout.F_WAVE_GRID_STEP] = sea.wave_grid_step
     return floats, table
-
-
-def _launch_plan(packed: PackedBatch, chunk: int):
-    """(first, stop, snapshot slot of sample stop - 1 or -1) per launch: at most ``chunk`` samples
-    each, and every snapshot sample last in its launch."""
-    boundaries = {packed.n_samples}
-    boundaries.update(int(sample) + 1 for sample in packed.snapshot_samples)
-    plan = []
-    start = 0
-    for boundary in sorted(boundaries):
-        while start < boundary:
-            stop = min(start + chunk, boundary)
-            plan.append((start, stop, int(packed.snapshot_slot[stop - 1])))
-            start = stop
-    return plan
-
-
-_buffers: dict = {}
-
-
-def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
-    """The Taichi fields the kernels work on, made once and reused by every batch that fits.
-
-    Kernels see only fields (no external arrays) and loop over the fields' fixed row capacity,
-    which lets LLVM vectorise the tether update. A field made after the first launch costs
-    ~80 ms and Taichi allows a few hundred, so a batch that does not fit replaces them all, with
-    at least twice the rows.
-    """
-    import taichi as ti
-
-    needed = {
-        "rows": packed.n_rows,
-        "points": packed.y.shape[1],
-        "elements": packed.elements.shape[1],
-        "snapshots": max(1, len(packed.snapshot_samples)),
-        "wave_series": 1,
-        "wave_points": 2,
-    }
-    random_tables = [table for table in packed.wave_tables if table is not None]
-    if random_tables:
-        needed["wave_series"] = max(table.shape[0] for table in random_tables)
-        # a window of a few grid points is enough to run; launch_plan shortens launches to fit it
-        needed["wave_points"] = MIN_WAVE_POINTS
-    current = _buffers.get("fields")
-    if current is not None and (current["generation"] != config["generation"] or current["dtype"] != ti_float):
-        current = None  # made under an earlier ti.init, or for another precision
-    if current is not None and all(current["sizes"][key] >= value for key, value in needed.items()):
-        return current
-    sizes = dict(needed)
-    if current is not None:
-        held = current["sizes"]
-        sizes = {key: max(value, held[key]) for key, value in needed.items()}
-        if held["rows"] < needed["rows"]:
-            sizes["rows"] = max(needed["rows"], 2 * held["rows"])
-        current["tree"].destroy()
-    rows = sizes["rows"]
-    chunk = _samples_per_launch(rows)
-    if random_tables:
-        # Room for a whole launch of samples of this batch's sea, within a memory budget.
-        finest = min(c.sea.wave_grid_step for c in packed.cases if c.sea.is_random)
-        whole_launch = int(math.ceil(chunk * packed.history_interval / finest)) + 3
-        affordable = WAVE_BUFFER_BYTES // (rows * sizes["wave_series"] * 8)
-        sizes["wave_points"] = int(max(sizes["wave_points"], min(whole_launch, affordable)))
-    shapes = {
-        "row_float": (ti_float, (rows, K.N_ROW_FLOAT)),
-        "row_int": (ti.i32, (rows, K.N_ROW_INT)),
-        "elements": (ti_float, (rows, sizes["elements"], K.N_ELEMENT)),
-        "y": (ti_float, (rows, sizes["points"])),
-        "v": (ti_float, (rows, sizes["points"])),
-        "platform_state": (ti_float, (rows, K.N_PLATFORM)),
-        "status": (ti.i32, (rows,)),
-        "samples": (ti_float, (rows, chunk, K.N_OUTPUT)),
-        "snapshots": (ti_float, (rows, sizes["snapshots"], sizes["points"])),
-        "wave": (ti_float, (rows, sizes["wave_series"], sizes["wave_points"])),
-        "wave_origin": (ti.i32, (rows,)),
-    }
-    builder = ti.FieldsBuilder()
-    made = {}
-    for name, (kind, shape) in shapes.items():
-        made[name] = ti.field(kind)
-        builder.dense(ti.axes(*range(len(shape))), shape).place(made[name])
-    current = dict(sizes=sizes, generation=config["generation"], dtype=ti_float, chunk=chunk, tree=builder.finalize(), **made)
-    _buffers["fields"] = current
-    return current
-
-
-MIN_WAVE_POINTS = 8
-WAVE_BUFFER_BYTES = 128 * 2**20
-
-
-def _samples_per_launch(rows: int) -> int:
-    return int(max(16, min(4096, LAUNCH_BUFFER_BYTES // (rows * K.N_OUTPUT * 8))))
-
-
-def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
-    """Wave-table window of every row of the batch for the launch of samples [start, stop):
-    (origins (rows,), values (rows, series, points))."""
-    _, series, points = fields["wave"].shape
-    rows = packed.n_rows
-    wave = np.zeros((rows, series, points))
-    origins = np.zeros(rows, dtype=np.int32)
-    n_models = len(packed.models)
-    for case_index, table in enumerate(packed.wave_tables):
-        if table is None:
-            continue
-        case = packed.cases[case_index]
-        step = case.sea.wave_grid_step
-        dt = packed.time_step[case_index]
-        k = packed.steps_per_sample[case_index]
-        first_step = 0 if start == 0 else (start - 1) * k + 1
-        origin = int(math.floor(first_step * dt / step))
-        last_point = int(math.floor((stop - 1) * k * dt / step)) + 1
-        if last_point - origin >= points:
-            raise RuntimeError("wave window larger than its field: the launch plan must follow the wave grid")
-        window = table[:, origin : origin + points]
-        selected = slice(case_index * n_models, (case_index + 1) * n_models)
-        wave[selected, : window.shape[0], : window.shape[1]] = window
-        origins[selected] = origin
-    return origins, wave
-
-
-def _load(field_, values: np.ndarray):
-    """Copy ``values`` into the leading corner of a field of at least its shape (rest zero)."""
-    padded = np.zeros(field_.shape, dtype=values.dtype)
-    padded[tuple(slice(0, n) for n in values.shape)] = values
-    field_.from_numpy(padded)
-
-
-def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
-    """Advance a packed batch with the Taichi kernels."""
-    import time
-
-    import taichi as ti
-
-    from .runtime import settings
-
-    config = settings()
-    dtype = config["dtype"]
-    ti_float = ti.f64 if dtype == np.float64 else ti.f32
-    start_time = time.perf_counter()
-    fields = _device_buffers(packed, ti_float, config)
-    rows = packed.n_rows
-    for name in ("row_float", "elements", "y", "v", "platform_state"):
-        _load(fields[name], getattr(packed, name).astype(dtype))
-    _load(fields["row_int"], packed.row_int.astype(np.int32))
-    fields["status"].fill(0)
-    fields["snapshots"].fill(np.nan)
-    collector = collector or HistoryCollector(packed, dtype)
-    state = [fields[name] for name in ("row_float", "row_int", "elements", "y", "v", "platform_state")]
-
-    chunk = fields["chunk"]
-    random_cases = [c for c in packed.cases if c.sea.is_random]
-    if random_cases:
-        finest = min(c.sea.wave_grid_step for c in random_cases)
-        chunk = max(1, min(chunk, int((fields["sizes"]["wave_points"] - 3) * finest / packed.history_interval)))
-    plan = _launch_plan(packed, chunk)
-    waves = [fields["wave"], fields["wave_origin"]]
-
-    def load_waves(start, stop):
-        if random_cases:
-            origins, values = _wave_window(packed, fields, start, stop)
-            # Only the batch's rows are copied, whatever the fields' capacity.
-            K.load_wave_window(values.astype(dtype), origins, fields["wave"], fields["wave_origin"])
-
-    load_waves(*plan[0][:2])
-    K.initialise(*state, *waves, rows)
-    for start, stop, slot in plan:
-        if start > 0:
-            load_waves(start, stop)
-        fields["samples"].fill(np.nan)
-        K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot)
-        recorded = np.empty((rows, stop - start, K.N_OUTPUT), dtype=dtype)
-        K.read_samples(fields["samples"], recorded)
-        collector.add(start, stop, recorded)
-        if progress is not None:
-            progress(stop, packed.n_samples)
-    ti.sync()
-    return RawResult(
-        packed=packed,
-        samples=getattr(collector, "samples", None),
-        snapshots=fields["snapshots"].to_numpy()[:rows, : len(packed.snapshot_samples), : packed.y.shape[1]],
-        status=fields["status"].to_numpy()[:rows],
-        engine="taichi",
-        arch=config["arch"],
-        wall_seconds=time.perf_counter() - start_time,
-        statistics=collector if isinstance(collector, StatisticsCollector) else None,
-    )
-
-
-ENGINES = ("taichi", "numpy")
-
-
-def run(packed: PackedBatch, engine: str = "taichi", progress=None, collector=None) -> RawResult:
-    if engine == "taichi":
-        return run_taichi(packed, progress=progress, collector=collector)
-    if engine == "numpy":
-        from .numpy_engine import run_numpy
-
-        raw = run_numpy(packed, progress=progress)
-        if collector is not None:
-            collector.add(0, packed.n_samples, raw.samples)
-            raw.statistics, raw.samples = collector, None
-        return raw
-    raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))
 
 
 # Cases are run in sub-batches whose wave tables and kept outputs fit in this many bytes.
@@ -480,12 +274,12 @@ def _bytes_per_case(case: Case, models, n_samples: int, duration: float, history
     total = 0
     if case.sea.is_random:
         groups = len({(e.x, e.depth) for e in case.platform.elements})
-        series = K.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
+        series = layout.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
         # the table, its FFT work arrays and the synthesis' complex spectra
         total += 4 * series * (int(math.ceil(duration / case.sea.wave_grid_step)) + 2) * 8
     if history:
         # the engine's samples and the Dataset built from them
-        total += 3 * len(models) * n_samples * K.N_OUTPUT * 8
+        total += 3 * len(models) * n_samples * layout.N_OUTPUT * 8
     else:
         total += len(models) * n_decimated * 2 * 8
     return total
@@ -497,55 +291,3 @@ def cases_per_batch(cases, models, duration, history_interval, history=True, spe
     n_decimated = n_samples // max(1, int(round(spectral_interval / history_interval))) + 1
     per_case = max(_bytes_per_case(c, models, n_samples, duration, history, n_decimated) for c in cases)
     return max(1, int(memory_budget // max(per_case, 1)))
-
-
-def simulate(
-    cases,
-    duration: float = 270.0,
-    models=("curved", "straight"),
-    history_interval: float = 0.25,
-    snapshot_times=(),
-    engine: str = "taichi",
-    progress=None,
-    history: bool = True,
-    spinup: float = 0.0,
-    spectral_interval: float = 1.0,
-    memory_budget: int = MEMORY_BUDGET,
-):
-    """Run cases and return an ``xarray.Dataset`` (see :mod:`tlp_ti.dataset`).
-
-    ``history=True``: full time histories every ``history_interval``. ``history=False``:
-    statistics only, over the samples from ``spinup`` on (mean, std, min, max per case and model)
-    and the surge and top slope every ``spectral_interval`` for spectral analysis: memory does not
-    grow with the duration. Cases are run in sub-batches whose wave tables and outputs fit in
-    ``memory_budget`` bytes; results do not depend on how cases are grouped.
-    ``progress(fraction)`` is called after each launch.
-    """
-    from .dataset import build_dataset, concatenate_cases
-    from .errors import check_bool, check_number
-    from .runtime import settings
-
-    if engine not in ENGINES:
-        raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))
-    check_bool("history", history)
-    cases = check_cases(cases)
-    models = check_models(models)
-    duration, history_interval, snapshot_times = check_run_settings(duration, history_interval, snapshot_times)
-    spinup = check_number("spinup", spinup, unit="s", ge=0, lt=duration)
-    spectral_interval = check_number("spectral_interval", spectral_interval, unit="s", ge=history_interval, le=duration)
-    dtype = settings()["dtype"] if engine == "taichi" else np.float64
-    batch = cases_per_batch(cases, models, duration, history_interval, history, spectral_interval, memory_budget)
-    parts = []
-    for first in range(0, len(cases), batch):
-        chunk = cases[first : first + batch]
-        packed = pack(chunk, models, duration, history_interval, snapshot_times, dtype=dtype)
-        collector = None if history else StatisticsCollector(packed, spinup, spectral_interval)
-        report = None
-        if progress is not None:
-            done = first / len(cases)
-
-            def report(stop, total, done=done, size=len(chunk)):
-                progress(done + size / len(cases) * stop / total)
-
-        parts.append(build_dataset(run(packed, engine=engine, progress=report, collector=collector)))
-    return parts[0] if len(parts) == 1 else concatenate_cases(parts)

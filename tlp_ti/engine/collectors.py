@@ -7,14 +7,14 @@ import math
 
 import numpy as np
 
-from . import kernels as K
+from . import layout
 
 # Output channels summarised in statistics mode, and their names in the Dataset.
 STATISTIC_CHANNELS = {
-    "surge": K.O_SURGE,
-    "top_slope": K.O_TOP_SLOPE,
-    "hydrodynamic_force": K.O_HYDRODYNAMIC_FORCE,
-    "surge_velocity": K.O_SURGE_VELOCITY,
+    "surge": layout.O_SURGE,
+    "top_slope": layout.O_TOP_SLOPE,
+    "hydrodynamic_force": layout.O_HYDRODYNAMIC_FORCE,
+    "surge_velocity": layout.O_SURGE_VELOCITY,
 }
 
 
@@ -22,7 +22,7 @@ class HistoryCollector:
     """Keeps every sample: (row, sample, output)."""
 
     def __init__(self, packed, dtype=np.float64):
-        self.samples = np.full((packed.n_rows, packed.n_samples, K.N_OUTPUT), np.nan, dtype=dtype)
+        self.samples = np.full((packed.n_rows, packed.n_samples, layout.N_OUTPUT), np.nan, dtype=dtype)
 
     def add(self, start: int, stop: int, chunk: np.ndarray):
         self.samples[:, start:stop] = chunk
@@ -54,7 +54,7 @@ class StatisticsCollector:
         self.first_bad = np.full(rows, -1, dtype=np.int64)
 
     def add(self, start: int, stop: int, chunk: np.ndarray):
-        bad = ~np.isfinite(chunk[:, :, K.O_SURGE])
+        bad = ~np.isfinite(chunk[:, :, layout.O_SURGE])
         new_bad = (self.first_bad < 0) & bad.any(axis=1)
         self.first_bad[new_bad] = start + np.argmax(bad[new_bad], axis=1)
         begin = max(start, self.first)
@@ -75,8 +75,8 @@ class StatisticsCollector:
         picks = np.arange(begin + offset, stop, self.stride)
         if picks.size:
             slots = (picks - self.first) // self.stride
-            self.decimated[:, slots, 0] = chunk[:, picks - start, K.O_SURGE]
-            self.decimated[:, slots, 1] = chunk[:, picks - start, K.O_TOP_SLOPE]
+            self.decimated[:, slots, 0] = chunk[:, picks - start, layout.O_SURGE]
+            self.decimated[:, slots, 1] = chunk[:, picks - start, layout.O_TOP_SLOPE]
 
     @property
     def std(self) -> np.ndarray:

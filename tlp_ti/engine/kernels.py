@@ -16,14 +16,7 @@ Scheme (per row, time level n, staggered velocities v^{n-1/2}):
 * platform: the same leapfrog; the Morison drag on the relative velocity is linearised about the
   extrapolated mid-step velocity (one Newton step, second order, unconditionally stable).
 
-Array layout (Taichi fields with a capacity at least the batch's sizes, reused between
-batches; all f64 unless stated; only rows 0..n_rows-1 are advanced):
-  ``row_float[row, F_*]``, ``row_int[row, I_*]`` (i32) per-row parameters;
-  ``elements[row, element, E_*]`` Morison element constants;
-  ``y``, ``v`` [row, point]: tether displacement y^n and velocity v^{n-1/2}, point N = platform;
-  ``platform_state[row, P_*]``: Y^n, V^{n-1/2}, V^{n-3/2};
-  ``status[row]`` (i32): 0 running, 1 diverged;
-  ``samples[row, sample - first_sample, O_*]`` outputs; ``snapshots[row, slot, point]`` tether shapes.
+The array layout (columns and their meaning) is in :mod:`tlp_ti.engine.layout`.
 """
 
 
@@ -31,76 +24,57 @@ import math
 
 import taichi as ti
 
-# Models (row_int[:, I_MODEL])
-CURVED, STRAIGHT, PRESCRIBED = 0, 1, 2
-MODEL_CODES = {"curved": CURVED, "straight": STRAIGHT, "prescribed": PRESCRIBED}
-
-# row_float columns
-F_DT = 0  # time step (s)
-F_HALF_LAPLACIAN = 1  # dt T / (2 m dz^2)
-F_FOUR_B = 2  # 4 b with b = c dt / (2 m)
-F_DZ = 3  # node spacing (m)
-F_MASS = 4  # m = m0 + ma (kg/m)
-F_DRAG = 5  # c (kg/m^2)
-F_TENSION = 6  # T (N)
-F_COUNT = 7  # n, number of tethers
-F_LENGTH = 8  # L (m)
-F_PLATFORM_MASS = 9  # M + A (kg)
-F_TOP_MASS = 10  # n m dz / 2 (kg)
-F_TOP_DRAG = 11  # n c dz / 2 (kg/m)
-F_STRAIGHT_STIFFNESS = 12  # n T / L (N/m)
-F_WAVE_NUMBER = 13  # k (rad/m), 0 for kinematics at the undisplaced position
-F_WAVE_FREQUENCY = 14  # omega (rad/s)
-F_WAVE_RAMP = 15  # wave fade-in duration (s)
-F_INERTIA_COS = 16  # sum rho Cm V omega^2 a f sin(k x): inertia force = ramp (cos(phi) F_C + sin(phi) F_S)
-F_INERTIA_SIN = 17  # sum rho Cm V omega^2 a f cos(k x)
-F_MOTION_MEAN = 18
-F_MOTION_AMPLITUDE = 19
-F_MOTION_FREQUENCY = 20
-F_MOTION_RAMP = 21
-F_DIVERGENCE_LIMIT = 22  # |Y| beyond this (m) counts as diverged
-F_TOP_STIFFNESS = 23  # n T / dz (N/m): the tethers' pull on the platform is F_TOP_STIFFNESS (Y - y_{N-1})
-F_WAVE_GRID_STEP = 24  # time step of the wave table (s), random seas
-N_ROW_FLOAT = 25
-
-# row_int columns
-I_MODEL = 0
-I_NODES = 1  # N segments; points 0..N, point N is the platform
-I_ELEMENTS = 2
-I_STEPS_PER_SAMPLE = 3
-I_WAVE_TABLE = 4  # 1: the wave comes from the wave table (random sea), 0: analytic regular wave
-N_ROW_INT = 5
-
-# wave table series (random seas): wave[row, W_*, grid point - wave_origin[row]], sampled every
-# F_WAVE_GRID_STEP; each quantity is followed by its time derivative for cubic Hermite interpolation.
-W_INERTIA = 0  # inertia force sum rho Cm V du/dt (N)
-W_INERTIA_RATE = 1
-W_FIRST_ELEMENT = 2  # element e: velocity at 2 + 2 e, acceleration at 3 + 2 e
-
-# elements columns
-E_DRAG = 0  # rho Cd A / 2
-E_CURRENT = 1  # U at the element (m/s)
-E_WAVE_COS = 2  # omega a f(d) cos(k x): wave velocity = ramp (E_WAVE_COS cos(phi) - E_WAVE_SIN sin(phi))
-E_WAVE_SIN = 3  # omega a f(d) sin(k x)
-N_ELEMENT = 4
-# Element tables hold an even number of rows (a zero row after an odd count): see morison().
-
-# platform_state columns
-P_SURGE = 0
-P_VELOCITY = 1  # V^{n-1/2}
-P_PREVIOUS_VELOCITY = 2  # V^{n-3/2}
-N_PLATFORM = 3
-
-# samples columns
-O_SURGE = 0
-O_TOP_SLOPE = 1
-O_HYDRODYNAMIC_FORCE = 2
-O_ENERGY = 3
-O_SURGE_VELOCITY = 4
-N_OUTPUT = 5
-
-# A row that has not diverged keeps |slope| below this: a tether slope of 1e3 is far past anything physical.
-SLOPE_DIVERGENCE_LIMIT = 1.0e3
+from .layout import (
+    CURVED,
+    STRAIGHT,
+    PRESCRIBED,
+    F_DT,
+    F_HALF_LAPLACIAN,
+    F_FOUR_B,
+    F_DZ,
+    F_MASS,
+    F_DRAG,
+    F_TENSION,
+    F_COUNT,
+    F_LENGTH,
+    F_PLATFORM_MASS,
+    F_TOP_MASS,
+    F_TOP_DRAG,
+    F_STRAIGHT_STIFFNESS,
+    F_WAVE_NUMBER,
+    F_WAVE_FREQUENCY,
+    F_WAVE_RAMP,
+    F_INERTIA_COS,
+    F_INERTIA_SIN,
+    F_MOTION_MEAN,
+    F_MOTION_AMPLITUDE,
+    F_MOTION_FREQUENCY,
+    F_MOTION_RAMP,
+    F_DIVERGENCE_LIMIT,
+    F_TOP_STIFFNESS,
+    F_WAVE_GRID_STEP,
+    I_MODEL,
+    I_NODES,
+    I_ELEMENTS,
+    I_STEPS_PER_SAMPLE,
+    I_WAVE_TABLE,
+    W_INERTIA,
+    W_INERTIA_RATE,
+    W_FIRST_ELEMENT,
+    E_DRAG,
+    E_CURRENT,
+    E_WAVE_COS,
+    E_WAVE_SIN,
+    P_SURGE,
+    P_VELOCITY,
+    P_PREVIOUS_VELOCITY,
+    O_SURGE,
+    O_TOP_SLOPE,
+    O_HYDRODYNAMIC_FORCE,
+    O_ENERGY,
+    O_SURGE_VELOCITY,
+    SLOPE_DIVERGENCE_LIMIT,
+)
 
 
 class LaunchConfig:

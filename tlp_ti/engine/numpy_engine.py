@@ -11,9 +11,10 @@ import time
 
 import numpy as np
 
-from . import kernels as K
-from .errors import ParameterError
-from .sea import hermite_weights
+from ..errors import ParameterError
+from ..physics.sea import hermite_weights
+from . import layout
+from .batch import RawResult
 
 
 def _ramp(t, duration):
@@ -24,44 +25,42 @@ def _ramp(t, duration):
 
 
 def _prescribed_surge(f, t):
-    return f[:, K.F_MOTION_MEAN] + f[:, K.F_MOTION_AMPLITUDE] * _ramp(t, f[:, K.F_MOTION_RAMP]) * np.sin(
-        f[:, K.F_MOTION_FREQUENCY] * t
+    return f[:, layout.F_MOTION_MEAN] + f[:, layout.F_MOTION_AMPLITUDE] * _ramp(t, f[:, layout.F_MOTION_RAMP]) * np.sin(
+        f[:, layout.F_MOTION_FREQUENCY] * t
     )
 
 
 def _morison(f, elements, t, surge, velocity, waves=None):
     """As kernels.morison; ``waves`` = (tables (row, series, point), tabled rows mask) for random seas."""
-    wave_ramp = _ramp(t, f[:, K.F_WAVE_RAMP])
-    phase = f[:, K.F_WAVE_NUMBER] * surge - f[:, K.F_WAVE_FREQUENCY] * t
+    wave_ramp = _ramp(t, f[:, layout.F_WAVE_RAMP])
+    phase = f[:, layout.F_WAVE_NUMBER] * surge - f[:, layout.F_WAVE_FREQUENCY] * t
     cos_phase = wave_ramp * np.cos(phase)
     sin_phase = wave_ramp * np.sin(phase)
-    inertia = f[:, K.F_INERTIA_COS] * cos_phase + f[:, K.F_INERTIA_SIN] * sin_phase
-    wave = elements[:, :, K.E_WAVE_COS] * cos_phase[:, None] - elements[:, :, K.E_WAVE_SIN] * sin_phase[:, None]
+    inertia = f[:, layout.F_INERTIA_COS] * cos_phase + f[:, layout.F_INERTIA_SIN] * sin_phase
+    wave = elements[:, :, layout.E_WAVE_COS] * cos_phase[:, None] - elements[:, :, layout.E_WAVE_SIN] * sin_phase[:, None]
     if waves is not None:
         tables, tabled = waves
-        step = f[:, K.F_WAVE_GRID_STEP]
+        step = f[:, layout.F_WAVE_GRID_STEP]
         position = np.broadcast_to(t / step, step.shape)
         point = np.floor(position).astype(np.int64)
         h00, h10, h01, h11 = (weight * wave_ramp for weight in hermite_weights(position - point, step))
         rows = np.arange(tables.shape[0])
         now, later = tables[rows, :, point], tables[rows, :, point + 1]
         value = h00[:, None] * now[:, 0::2] + h10[:, None] * now[:, 1::2] + h01[:, None] * later[:, 0::2] + h11[:, None] * later[:, 1::2]
-        inertia = np.where(tabled, value[:, K.W_INERTIA // 2], inertia)
+        inertia = np.where(tabled, value[:, layout.W_INERTIA // 2], inertia)
         n_elements = elements.shape[1]
         wave = np.where(tabled[:, None], value[:, 1 : 1 + n_elements], wave)
-    relative = elements[:, :, K.E_CURRENT] + wave - velocity[:, None]
-    magnitude = elements[:, :, K.E_DRAG] * np.abs(relative)
+    relative = elements[:, :, layout.E_CURRENT] + wave - velocity[:, None]
+    magnitude = elements[:, :, layout.E_DRAG] * np.abs(relative)
     return inertia, np.sum(magnitude * relative, axis=1), -2.0 * np.sum(magnitude, axis=1)
 
 
 def run_numpy(packed, progress=None):
-    from .engine import RawResult
-
     start_time = time.perf_counter()
     f = packed.row_float.astype(np.float64)
     ints = packed.row_int
-    nodes_all = np.unique(ints[:, K.I_NODES])
-    steps_all = np.unique(ints[:, K.I_STEPS_PER_SAMPLE])
+    nodes_all = np.unique(ints[:, layout.I_NODES])
+    steps_all = np.unique(ints[:, layout.I_STEPS_PER_SAMPLE])
     if nodes_all.size != 1 or steps_all.size != 1:
         raise ParameterError(
             "engine",
@@ -70,10 +69,10 @@ def run_numpy(packed, progress=None):
         )
     nodes = int(nodes_all[0])
     steps_per_sample = int(steps_all[0])
-    model = ints[:, K.I_MODEL]
-    curved = model == K.CURVED
-    straight = model == K.STRAIGHT
-    prescribed = model == K.PRESCRIBED
+    model = ints[:, layout.I_MODEL]
+    curved = model == layout.CURVED
+    straight = model == layout.STRAIGHT
+    prescribed = model == layout.PRESCRIBED
     tethered = ~straight
     # Element tables are zero-padded: a zero drag constant contributes nothing.
     elements = packed.elements.astype(np.float64)
@@ -86,19 +85,19 @@ def run_numpy(packed, progress=None):
         for case_index, table in enumerate(packed.wave_tables):
             if table is not None:
                 tables[case_index * n_models : (case_index + 1) * n_models, : table.shape[0], : table.shape[1]] = table
-        waves = (tables, ints[:, K.I_WAVE_TABLE] != 0)
+        waves = (tables, ints[:, layout.I_WAVE_TABLE] != 0)
 
-    dt = f[:, K.F_DT]
-    dz = f[:, K.F_DZ]
-    mass = f[:, K.F_MASS]
-    drag = f[:, K.F_DRAG]
-    tension = f[:, K.F_TENSION]
-    count = f[:, K.F_COUNT]
-    length = f[:, K.F_LENGTH]
-    platform_mass = f[:, K.F_PLATFORM_MASS]
-    top_mass = f[:, K.F_TOP_MASS]
-    top_drag = f[:, K.F_TOP_DRAG]
-    stiffness = f[:, K.F_STRAIGHT_STIFFNESS]
+    dt = f[:, layout.F_DT]
+    dz = f[:, layout.F_DZ]
+    mass = f[:, layout.F_MASS]
+    drag = f[:, layout.F_DRAG]
+    tension = f[:, layout.F_TENSION]
+    count = f[:, layout.F_COUNT]
+    length = f[:, layout.F_LENGTH]
+    platform_mass = f[:, layout.F_PLATFORM_MASS]
+    top_mass = f[:, layout.F_TOP_MASS]
+    top_drag = f[:, layout.F_TOP_DRAG]
+    stiffness = f[:, layout.F_STRAIGHT_STIFFNESS]
     dynamic_mass = platform_mass + np.where(curved, top_mass, 0.0)
 
     # Tether state only for the rows that have a tether.
@@ -106,12 +105,12 @@ def run_numpy(packed, progress=None):
     y = packed.y[rows_t, : nodes + 1].astype(np.float64)
     v = packed.v[rows_t, : nodes + 1].astype(np.float64)
     dt_t = dt[rows_t, None]
-    half_laplacian = f[rows_t, K.F_HALF_LAPLACIAN][:, None]
-    four_b = f[rows_t, K.F_FOUR_B][:, None]
+    half_laplacian = f[rows_t, layout.F_HALF_LAPLACIAN][:, None]
+    four_b = f[rows_t, layout.F_FOUR_B][:, None]
 
     # Staggered start, as kernels.initialise.
-    surge = packed.platform_state[:, K.P_SURGE].astype(np.float64).copy()
-    velocity = packed.platform_state[:, K.P_VELOCITY].astype(np.float64).copy()
+    surge = packed.platform_state[:, layout.P_SURGE].astype(np.float64).copy()
+    velocity = packed.platform_state[:, layout.P_VELOCITY].astype(np.float64).copy()
     zero = np.zeros_like(dt)
     surge = np.where(prescribed, _prescribed_surge(f, zero), surge)
     before = _prescribed_surge(f, -dt)
@@ -137,7 +136,7 @@ def run_numpy(packed, progress=None):
     velocity_previous = np.where(prescribed, velocity_previous_prescribed, velocity - 1.5 * dt * acceleration)
 
     n_rows = f.shape[0]
-    samples = np.full((n_rows, packed.n_samples, K.N_OUTPUT), np.nan)
+    samples = np.full((n_rows, packed.n_samples, layout.N_OUTPUT), np.nan)
     snapshots = np.full((n_rows, len(packed.snapshot_samples), packed.y.shape[1]), np.nan)
     status = np.zeros(n_rows, dtype=np.int32)
     heights_fraction = np.arange(nodes + 1) / nodes
@@ -210,16 +209,16 @@ def run_numpy(packed, progress=None):
                         snapshots[:, slot, 0] = 0.0
                     good = (
                         (status == 0)
-                        & (np.abs(surge) < f[:, K.F_DIVERGENCE_LIMIT])
-                        & (np.abs(slope) < K.SLOPE_DIVERGENCE_LIMIT)
+                        & (np.abs(surge) < f[:, layout.F_DIVERGENCE_LIMIT])
+                        & (np.abs(slope) < layout.SLOPE_DIVERGENCE_LIMIT)
                     )
                     status[(status == 0) & ~good] = 1
                     for column, values in (
-                        (K.O_SURGE, surge),
-                        (K.O_TOP_SLOPE, slope),
-                        (K.O_HYDRODYNAMIC_FORCE, hydrodynamic),
-                        (K.O_ENERGY, energy),
-                        (K.O_SURGE_VELOCITY, mid_velocity),
+                        (layout.O_SURGE, surge),
+                        (layout.O_TOP_SLOPE, slope),
+                        (layout.O_HYDRODYNAMIC_FORCE, hydrodynamic),
+                        (layout.O_ENERGY, energy),
+                        (layout.O_SURGE_VELOCITY, mid_velocity),
                     ):
                         samples[:, sample, column] = np.where(good, values, np.nan)
                 velocity_previous = velocity_half

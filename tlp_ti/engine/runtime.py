@@ -7,7 +7,7 @@ import io
 
 import numpy as np
 
-from .errors import ParameterError, check_choice
+from ..errors import ParameterError, check_choice
 
 ARCHES = ("cpu", "cuda", "auto")
 PRECISIONS = ("float64", "float32")

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from .current import Current
-from .errors import ParameterError, StabilityError, check_integer, check_number
+from ..errors import ParameterError, StabilityError, check_integer, check_number
 from .motion import PrescribedMotion
 from .platform import Platform, platform_preset, simiu_carasso_1985
 from .sea import Sea

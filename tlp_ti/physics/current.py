@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import check_number
+from ..errors import check_number
 
 
 @dataclass(frozen=True)

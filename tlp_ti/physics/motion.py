@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import check_number
+from ..errors import check_number
 
 
 def smooth_ramp(t, duration: float):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .errors import ParameterError, check_choice, check_integer, check_number
+from ..errors import ParameterError, check_choice, check_integer, check_number
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError, check_bool, check_choice, check_integer, check_number
+from ..errors import ParameterError, check_bool, check_choice, check_integer, check_number
 from .motion import smooth_ramp
 
 GRAVITY = 9.80665  # m/s^2

@@ -37,7 +37,7 @@ import math
 import numpy as np
 from scipy.integrate import trapezoid
 
-from .errors import ParameterError, check_number
+from ..errors import ParameterError, check_number
 
 __all__ = [
     "default_gamma",

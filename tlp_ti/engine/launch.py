@@ -1,0 +1,220 @@
+"""Launches a packed batch on the Taichi kernels (fields made once and reused), or on the numpy
+engine: ``run`` is the one entry point both share."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ParameterError
+from . import kernels as K
+from . import layout
+from .batch import PackedBatch, RawResult
+from .collectors import HistoryCollector, StatisticsCollector
+from .numpy_engine import run_numpy
+
+# Largest sample buffer per launch (bytes); longer runs are cut into several launches.
+LAUNCH_BUFFER_BYTES = 32 * 2**20
+
+
+def _launch_plan(packed: PackedBatch, chunk: int):
+    """(first, stop, snapshot slot of sample stop - 1 or -1) per launch: at most ``chunk`` samples
+    each, and every snapshot sample last in its launch."""
+    boundaries = {packed.n_samples}
+    boundaries.update(int(sample) + 1 for sample in packed.snapshot_samples)
+    plan = []
+    start = 0
+    for boundary in sorted(boundaries):
+        while start < boundary:
+            stop = min(start + chunk, boundary)
+            plan.append((start, stop, int(packed.snapshot_slot[stop - 1])))
+            start = stop
+    return plan
+
+
+_buffers: dict = {}
+
+
+def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
+    """The Taichi fields the kernels work on, made once and reused by every batch that fits.
+
+    Kernels see only fields (no external arrays) and loop over the fields' fixed row capacity,
+    which lets LLVM vectorise the tether update. A field made after the first launch costs
+    ~80 ms and Taichi allows a few hundred, so a batch that does not fit replaces them all, with
+    at least twice the rows.
+    """
+    import taichi as ti
+
+    needed = {
+        "rows": packed.n_rows,
+        "points": packed.y.shape[1],
+        "elements": packed.elements.shape[1],
+        "snapshots": max(1, len(packed.snapshot_samples)),
+        "wave_series": 1,
+        "wave_points": 2,
+    }
+    random_tables = [table for table in packed.wave_tables if table is not None]
+    if random_tables:
+        needed["wave_series"] = max(table.shape[0] for table in random_tables)
+        # a window of a few grid points is enough to run; launch_plan shortens launches to fit it
+        needed["wave_points"] = MIN_WAVE_POINTS
+    current = _buffers.get("fields")
+    if current is not None and (current["generation"] != config["generation"] or current["dtype"] != ti_float):
+        current = None  # made under an earlier ti.init, or for another precision
+    if current is not None and all(current["sizes"][key] >= value for key, value in needed.items()):
+        return current
+    sizes = dict(needed)
+    if current is not None:
+        held = current["sizes"]
+        sizes = {key: max(value, held[key]) for key, value in needed.items()}
+        if held["rows"] < needed["rows"]:
+            sizes["rows"] = max(needed["rows"], 2 * held["rows"])
+        current["tree"].destroy()
+    rows = sizes["rows"]
+    chunk = _samples_per_launch(rows)
+    if random_tables:
+        # Room for a whole launch of samples of this batch's sea, within a memory budget.
+        finest = min(c.sea.wave_grid_step for c in packed.cases if c.sea.is_random)
+        whole_launch = int(math.ceil(chunk * packed.history_interval / finest)) + 3
+        affordable = WAVE_BUFFER_BYTES // (rows * sizes["wave_series"] * 8)
+        sizes["wave_points"] = int(max(sizes["wave_points"], min(whole_launch, affordable)))
+    shapes = {
+        "row_float": (ti_float, (rows, layout.N_ROW_FLOAT)),
+        "row_int": (ti.i32, (rows, layout.N_ROW_INT)),
+        "elements": (ti_float, (rows, sizes["elements"], layout.N_ELEMENT)),
+        "y": (ti_float, (rows, sizes["points"])),
+        "v": (ti_float, (rows, sizes["points"])),
+        "platform_state": (ti_float, (rows, layout.N_PLATFORM)),
+        "status": (ti.i32, (rows,)),
+        "samples": (ti_float, (rows, chunk, layout.N_OUTPUT)),
+        "snapshots": (ti_float, (rows, sizes["snapshots"], sizes["points"])),
+        "wave": (ti_float, (rows, sizes["wave_series"], sizes["wave_points"])),
+        "wave_origin": (ti.i32, (rows,)),
+    }
+    builder = ti.FieldsBuilder()
+    made = {}
+    for name, (kind, shape) in shapes.items():
+        made[name] = ti.field(kind)
+        builder.dense(ti.axes(*range(len(shape))), shape).place(made[name])
+    current = dict(sizes=sizes, generation=config["generation"], dtype=ti_float, chunk=chunk, tree=builder.finalize(), **made)
+    _buffers["fields"] = current
+    return current
+
+
+MIN_WAVE_POINTS = 8
+WAVE_BUFFER_BYTES = 128 * 2**20
+
+
+def _samples_per_launch(rows: int) -> int:
+    return int(max(16, min(4096, LAUNCH_BUFFER_BYTES // (rows * layout.N_OUTPUT * 8))))
+
+
+def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
+    """Wave-table window of every row of the batch for the launch of samples [start, stop):
+    (origins (rows,), values (rows, series, points))."""
+    _, series, points = fields["wave"].shape
+    rows = packed.n_rows
+    wave = np.zeros((rows, series, points))
+    origins = np.zeros(rows, dtype=np.int32)
+    n_models = len(packed.models)
+    for case_index, table in enumerate(packed.wave_tables):
+        if table is None:
+            continue
+        case = packed.cases[case_index]
+        step = case.sea.wave_grid_step
+        dt = packed.time_step[case_index]
+        k = packed.steps_per_sample[case_index]
+        first_step = 0 if start == 0 else (start - 1) * k + 1
+        origin = int(math.floor(first_step * dt / step))
+        last_point = int(math.floor((stop - 1) * k * dt / step)) + 1
+        if last_point - origin >= points:
+            raise RuntimeError("wave window larger than its field: the launch plan must follow the wave grid")
+        window = table[:, origin : origin + points]
+        selected = slice(case_index * n_models, (case_index + 1) * n_models)
+        wave[selected, : window.shape[0], : window.shape[1]] = window
+        origins[selected] = origin
+    return origins, wave
+
+
+def _load(field_, values: np.ndarray):
+    """Copy ``values`` into the leading corner of a field of at least its shape (rest zero)."""
+    padded = np.zeros(field_.shape, dtype=values.dtype)
+    padded[tuple(slice(0, n) for n in values.shape)] = values
+    field_.from_numpy(padded)
+
+
+def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
+    """Advance a packed batch with the Taichi kernels."""
+    import time
+
+    import taichi as ti
+
+    from .runtime import settings
+
+    config = settings()
+    dtype = config["dtype"]
+    ti_float = ti.f64 if dtype == np.float64 else ti.f32
+    start_time = time.perf_counter()
+    fields = _device_buffers(packed, ti_float, config)
+    rows = packed.n_rows
+    for name in ("row_float", "elements", "y", "v", "platform_state"):
+        _load(fields[name], getattr(packed, name).astype(dtype))
+    _load(fields["row_int"], packed.row_int.astype(np.int32))
+    fields["status"].fill(0)
+    fields["snapshots"].fill(np.nan)
+    collector = collector or HistoryCollector(packed, dtype)
+    state = [fields[name] for name in ("row_float", "row_int", "elements", "y", "v", "platform_state")]
+
+    chunk = fields["chunk"]
+    random_cases = [c for c in packed.cases if c.sea.is_random]
+    if random_cases:
+        finest = min(c.sea.wave_grid_step for c in random_cases)
+        chunk = max(1, min(chunk, int((fields["sizes"]["wave_points"] - 3) * finest / packed.history_interval)))
+    plan = _launch_plan(packed, chunk)
+    waves = [fields["wave"], fields["wave_origin"]]
+
+    def load_waves(start, stop):
+        if random_cases:
+            origins, values = _wave_window(packed, fields, start, stop)
+            # Only the batch's rows are copied, whatever the fields' capacity.
+            K.load_wave_window(values.astype(dtype), origins, fields["wave"], fields["wave_origin"])
+
+    load_waves(*plan[0][:2])
+    K.initialise(*state, *waves, rows)
+    for start, stop, slot in plan:
+        if start > 0:
+            load_waves(start, stop)
+        fields["samples"].fill(np.nan)
+        K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot)
+        recorded = np.empty((rows, stop - start, layout.N_OUTPUT), dtype=dtype)
+        K.read_samples(fields["samples"], recorded)
+        collector.add(start, stop, recorded)
+        if progress is not None:
+            progress(stop, packed.n_samples)
+    ti.sync()
+    return RawResult(
+        packed=packed,
+        samples=getattr(collector, "samples", None),
+        snapshots=fields["snapshots"].to_numpy()[:rows, : len(packed.snapshot_samples), : packed.y.shape[1]],
+        status=fields["status"].to_numpy()[:rows],
+        engine="taichi",
+        arch=config["arch"],
+        wall_seconds=time.perf_counter() - start_time,
+        statistics=collector if isinstance(collector, StatisticsCollector) else None,
+    )
+
+
+ENGINES = ("taichi", "numpy")
+
+
+def run(packed: PackedBatch, engine: str = "taichi", progress=None, collector=None) -> RawResult:
+    if engine == "taichi":
+        return run_taichi(packed, progress=progress, collector=collector)
+    if engine == "numpy":
+        raw = run_numpy(packed, progress=progress)
+        if collector is not None:
+            collector.add(0, packed.n_samples, raw.samples)
+            raw.statistics, raw.samples = collector, None
+        return raw
+    raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))

@@ -1,0 +1,85 @@
+"""The array layout shared by the Taichi kernels, the numpy engine and the packing: column indices
+and codes, plain Python integers (no Taichi here, so the numpy engine and the Dataset builder do
+not need it).
+
+Fields (Taichi fields with a capacity at least the batch's sizes, reused between
+batches; all f64 unless stated; only rows 0..n_rows-1 are advanced):
+  ``row_float[row, F_*]``, ``row_int[row, I_*]`` (i32) per-row parameters;
+  ``elements[row, element, E_*]`` Morison element constants;
+  ``y``, ``v`` [row, point]: tether displacement y^n and velocity v^{n-1/2}, point N = platform;
+  ``platform_state[row, P_*]``: Y^n, V^{n-1/2}, V^{n-3/2};
+  ``status[row]`` (i32): 0 running, 1 diverged;
+  ``samples[row, sample - first_sample, O_*]`` outputs; ``snapshots[row, slot, point]`` tether shapes.
+"""
+
+
+# Models (row_int[:, I_MODEL])
+CURVED, STRAIGHT, PRESCRIBED = 0, 1, 2
+MODEL_CODES = {"curved": CURVED, "straight": STRAIGHT, "prescribed": PRESCRIBED}
+
+# row_float columns
+F_DT = 0  # time step (s)
+F_HALF_LAPLACIAN = 1  # dt T / (2 m dz^2)
+F_FOUR_B = 2  # 4 b with b = c dt / (2 m)
+F_DZ = 3  # node spacing (m)
+F_MASS = 4  # m = m0 + ma (kg/m)
+F_DRAG = 5  # c (kg/m^2)
+F_TENSION = 6  # T (N)
+F_COUNT = 7  # n, number of tethers
+F_LENGTH = 8  # L (m)
+F_PLATFORM_MASS = 9  # M + A (kg)
+F_TOP_MASS = 10  # n m dz / 2 (kg)
+F_TOP_DRAG = 11  # n c dz / 2 (kg/m)
+F_STRAIGHT_STIFFNESS = 12  # n T / L (N/m)
+F_WAVE_NUMBER = 13  # k (rad/m), 0 for kinematics at the undisplaced position
+F_WAVE_FREQUENCY = 14  # omega (rad/s)
+F_WAVE_RAMP = 15  # wave fade-in duration (s)
+F_INERTIA_COS = 16  # sum rho Cm V omega^2 a f sin(k x): inertia force = ramp (cos(phi) F_C + sin(phi) F_S)
+F_INERTIA_SIN = 17  # sum rho Cm V omega^2 a f cos(k x)
+F_MOTION_MEAN = 18
+F_MOTION_AMPLITUDE = 19
+F_MOTION_FREQUENCY = 20
+F_MOTION_RAMP = 21
+F_DIVERGENCE_LIMIT = 22  # |Y| beyond this (m) counts as diverged
+F_TOP_STIFFNESS = 23  # n T / dz (N/m): the tethers' pull on the platform is F_TOP_STIFFNESS (Y - y_{N-1})
+F_WAVE_GRID_STEP = 24  # time step of the wave table (s), random seas
+N_ROW_FLOAT = 25
+
+# row_int columns
+I_MODEL = 0
+I_NODES = 1  # N segments; points 0..N, point N is the platform
+I_ELEMENTS = 2
+I_STEPS_PER_SAMPLE = 3
+I_WAVE_TABLE = 4  # 1: the wave comes from the wave table (random sea), 0: analytic regular wave
+N_ROW_INT = 5
+
+# wave table series (random seas): wave[row, W_*, grid point - wave_origin[row]], sampled every
+# F_WAVE_GRID_STEP; each quantity is followed by its time derivative for cubic Hermite interpolation.
+W_INERTIA = 0  # inertia force sum rho Cm V du/dt (N)
+W_INERTIA_RATE = 1
+W_FIRST_ELEMENT = 2  # element e: velocity at 2 + 2 e, acceleration at 3 + 2 e
+
+# elements columns
+E_DRAG = 0  # rho Cd A / 2
+E_CURRENT = 1  # U at the element (m/s)
+E_WAVE_COS = 2  # omega a f(d) cos(k x): wave velocity = ramp (E_WAVE_COS cos(phi) - E_WAVE_SIN sin(phi))
+E_WAVE_SIN = 3  # omega a f(d) sin(k x)
+N_ELEMENT = 4
+# Element tables hold an even number of rows (a zero row after an odd count): see morison().
+
+# platform_state columns
+P_SURGE = 0
+P_VELOCITY = 1  # V^{n-1/2}
+P_PREVIOUS_VELOCITY = 2  # V^{n-3/2}
+N_PLATFORM = 3
+
+# samples columns
+O_SURGE = 0
+O_TOP_SLOPE = 1
+O_HYDRODYNAMIC_FORCE = 2
+O_ENERGY = 3
+O_SURGE_VELOCITY = 4
+N_OUTPUT = 5
+
+# A row that has not diverged keeps |slope| below this: a tether slope of 1e3 is far past anything physical.
+SLOPE_DIVERGENCE_LIMIT = 1.0e3

@@ -1,0 +1,29 @@
+"""What is simulated: the physical description of one case, validated, with dotted parameter names.
+
+Owns the tether, the platform (Morison elements, the ``simiu-carasso-1985`` preset), the current,
+the sea (regular Airy wave, random seas) and its spectra, the prescribed motion, and ``Case``,
+which holds them all. Imports only ``tlp_ti.errors``: no numerics, no xarray, no Taichi.
+"""
+
+from .case import MODELS, Case, InitialState, Solver, paper_case
+from .current import Current
+from .motion import PrescribedMotion
+from .platform import MorisonElement, Platform, platform_preset, simiu_carasso_1985
+from .sea import Sea
+from .tether import Tether
+
+__all__ = [
+    "MODELS",
+    "Case",
+    "Current",
+    "InitialState",
+    "MorisonElement",
+    "Platform",
+    "PrescribedMotion",
+    "Sea",
+    "Solver",
+    "Tether",
+    "paper_case",
+    "platform_preset",
+    "simiu_carasso_1985",
+]

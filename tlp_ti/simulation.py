@@ -1,0 +1,62 @@
+"""``simulate``: cases in, one ``xarray.Dataset`` out -- the batch packed and run by the engine in
+sub-batches that fit the memory budget, each turned into a Dataset by :mod:`tlp_ti.dataset`."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .dataset import build_dataset, concatenate_cases
+from .engine.batch import MEMORY_BUDGET, cases_per_batch, check_cases, pack
+from .engine.collectors import StatisticsCollector
+from .engine.launch import ENGINES, run
+from .engine.runtime import settings
+from .errors import ParameterError, check_bool, check_number
+from .physics.case import check_models, check_run_settings
+
+
+def simulate(
+    cases,
+    duration: float = 270.0,
+    models=("curved", "straight"),
+    history_interval: float = 0.25,
+    snapshot_times=(),
+    engine: str = "taichi",
+    progress=None,
+    history: bool = True,
+    spinup: float = 0.0,
+    spectral_interval: float = 1.0,
+    memory_budget: int = MEMORY_BUDGET,
+):
+    """Run cases and return an ``xarray.Dataset`` (see :mod:`tlp_ti.dataset`).
+
+    ``history=True``: full time histories every ``history_interval``. ``history=False``:
+    statistics only, over the samples from ``spinup`` on (mean, std, min, max per case and model)
+    and the surge and top slope every ``spectral_interval`` for spectral analysis: memory does not
+    grow with the duration. Cases are run in sub-batches whose wave tables and outputs fit in
+    ``memory_budget`` bytes; results do not depend on how cases are grouped.
+    ``progress(fraction)`` is called after each launch.
+    """
+    if engine not in ENGINES:
+        raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))
+    check_bool("history", history)
+    cases = check_cases(cases)
+    models = check_models(models)
+    duration, history_interval, snapshot_times = check_run_settings(duration, history_interval, snapshot_times)
+    spinup = check_number("spinup", spinup, unit="s", ge=0, lt=duration)
+    spectral_interval = check_number("spectral_interval", spectral_interval, unit="s", ge=history_interval, le=duration)
+    dtype = settings()["dtype"] if engine == "taichi" else np.float64
+    batch = cases_per_batch(cases, models, duration, history_interval, history, spectral_interval, memory_budget)
+    parts = []
+    for first in range(0, len(cases), batch):
+        chunk = cases[first : first + batch]
+        packed = pack(chunk, models, duration, history_interval, snapshot_times, dtype=dtype)
+        collector = None if history else StatisticsCollector(packed, spinup, spectral_interval)
+        report = None
+        if progress is not None:
+            done = first / len(cases)
+
+            def report(stop, total, done=done, size=len(chunk)):
+                progress(done + size / len(cases) * stop / total)
+
+        parts.append(build_dataset(run(packed, engine=engine, progress=report, collector=collector)))
+    return parts[0] if len(parts) == 1 else concatenate_cases(parts)
