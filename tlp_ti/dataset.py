@@ -66,7 +66,6 @@ VARIABLES: dict[str, dict] = {
     # analysis
     "surge_ratio_mean": {"units": "1", "long_name": "mean of surge / tether length Y/L"},
     "surge_ratio_amplitude": {"units": "1", "long_name": "first-harmonic amplitude of Y/L"},
-    "top_slope_mean": {"units": "1", "long_name": "mean of the top slope dy/dz(L)"},
     "top_slope_amplitude": {"units": "1", "long_name": "first-harmonic amplitude of the top slope dy/dz(L)"},
     "amplification": {"units": "1", "long_name": "top slope amplitude / (Y/L) amplitude (restoring force over straight-tether value)"},
     "phase_lead": {
@@ -75,7 +74,6 @@ VARIABLES: dict[str, dict] = {
     },
     "window_start": {"units": "s", "long_name": "start of the steady-state analysis window"},
     "window_stop": {"units": "s", "long_name": "end of the steady-state analysis window"},
-    "surge_max": {"units": "m", "long_name": "largest surge over the whole run"},
     "steady_surge_max": {"units": "m", "long_name": "largest surge in the steady-state window"},
     "steady_surge_mean": {"units": "m", "long_name": "mean surge in the steady-state window"},
     "overshoot": {"units": "1", "long_name": "largest surge over the run / largest steady-state surge"},
@@ -142,8 +140,8 @@ VARIABLES: dict[str, dict] = {
     "surge_mean": {"units": "m", "long_name": "mean of the platform surge over the statistics window"},
     "surge_std": {"units": "m", "long_name": "standard deviation of the platform surge over the statistics window"},
     "surge_min": {"units": "m", "long_name": "minimum of the platform surge over the statistics window"},
-    "surge_max": {"units": "m", "long_name": "maximum of the platform surge over the statistics window"},
-    "top_slope_mean": {"units": "1", "long_name": "mean of the tether top slope dy/dz(L) over the statistics window"},
+    "surge_max": {"units": "m", "long_name": "maximum of the platform surge over the run (statistics mode: from the spin-up on)"},
+    "top_slope_mean": {"units": "1", "long_name": "mean of the tether top slope dy/dz(L) over the analysed window (steady state, or from the spin-up on)"},
     "top_slope_std": {"units": "1", "long_name": "standard deviation of the tether top slope dy/dz(L) over the statistics window"},
     "top_slope_min": {"units": "1", "long_name": "minimum of the tether top slope dy/dz(L) over the statistics window"},
     "top_slope_max": {"units": "1", "long_name": "maximum of the tether top slope dy/dz(L) over the statistics window"},
