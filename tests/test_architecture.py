@@ -22,6 +22,7 @@ LAYERS = (
     "simulation",
     "analysis",
     "plots",
+    "reliability",
     "campaigns",
     "paper",
     "cli",
