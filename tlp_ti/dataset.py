@@ -179,6 +179,38 @@ VARIABLES: dict[str, dict] = {
     "sea_realization": {"units": "1", "long_name": "random sea realization"},
     "sea_random_amplitudes": {"units": "1", "long_name": "Rayleigh-distributed component amplitudes (1) or not (0)"},
     "sea_wave_grid_step": {"units": "s", "long_name": "time step of the synthesised wave kinematics"},
+    # rainflow cycles at the top connection (simulate(..., fatigue=True))
+    "top_slope_range": {
+        "units": "rad",
+        "long_name": "range bin of the top connection's rotation (top slope dy/dz(L)): its centre",
+        "bounds": "top_slope_range_bounds",
+    },
+    "top_slope_range_bounds": {"units": "rad", "long_name": "edges of the top-slope range bins"},
+    "tether_force_range": {
+        "units": "N",
+        "long_name": "range bin of the horizontal force per tether at the connection, T dy/dz(L): its centre",
+        "bounds": "tether_force_range_bounds",
+    },
+    "tether_force_range_bounds": {"units": "N", "long_name": "edges of the per-tether force range bins"},
+    "wohler_exponent": {"units": "1", "long_name": "S-N (Woehler) exponent m of the damage-equivalent range"},
+    "top_slope_cycles": {
+        "units": "1",
+        "long_name": "rainflow cycles of the top slope per range bin, every time step of the counted record (half cycles count 0.5)",
+    },
+    "tether_force_cycles": {
+        "units": "1",
+        "long_name": "rainflow cycles of the horizontal force per tether T dy/dz(L) per range bin (half cycles count 0.5)",
+    },
+    "full_cycles": {"units": "1", "long_name": "number of full rainflow cycles of the top slope in the counted record"},
+    "half_cycles": {"units": "1", "long_name": "number of rainflow half cycles of the top slope in the counted record"},
+    "top_slope_equivalent_range": {
+        "units": "rad",
+        "long_name": "damage-equivalent range of the top slope (sum n S^m / N_ref)^(1/m), N_ref = attribute cycle_reference_cycles",
+    },
+    "tether_force_equivalent_range": {
+        "units": "N",
+        "long_name": "damage-equivalent range of the horizontal force per tether (sum n S^m / N_ref)^(1/m)",
+    },
     # per-element hull description
     "element_x": {"units": "m", "long_name": "Morison element position along the surge direction"},
     "element_depth": {"units": "m", "long_name": "Morison element centre depth below still water"},
@@ -396,6 +428,34 @@ def _statistics_variables(raw, count_tension) -> dict:
     return data
 
 
+def _cycle_variables(raw, tension) -> tuple[dict, dict]:
+    """Variables and coordinates of the rainflow counts (engine.collectors.CycleCollector); NaN
+    for a row that diverged or whose counting overflowed."""
+    packed, cycles = raw.packed, raw.cycles
+    n_cases, n_models = len(packed.cases), len(packed.models)
+    bad = ((raw.status != 0) | cycles.overflow).reshape(n_cases, n_models)
+    data, coords = {}, {}
+    for index, name in enumerate(("top_slope", "tether_force")):
+        edges = cycles.edges[index]
+        centres = np.sqrt(edges[:-1] * edges[1:])
+        centres[0], centres[-1] = edges[1] / 2.0, edges[-2]
+        coords[f"{name}_range"] = centres
+        coords[f"{name}_range_bounds"] = ((f"{name}_range", "range_bound"), np.stack([edges[:-1], edges[1:]], axis=1))
+        counts = cycles.histograms[:, index].reshape(n_cases, n_models, -1)
+        data[f"{name}_cycles"] = (("case", "model", f"{name}_range"), np.where(bad[..., None], np.nan, counts))
+    for name, values in (("full_cycles", cycles.full_cycles), ("half_cycles", cycles.half_cycles)):
+        data[name] = (("case", "model"), np.where(bad, np.nan, values.reshape(n_cases, n_models)))
+    exponents = cycles.exponents
+    moments = cycles.moments.reshape(n_cases, n_models, -1)
+    slope = (moments / cycles.counting.reference_cycles) ** (1.0 / exponents)
+    slope = np.where(bad[..., None], np.nan, slope)
+    coords["wohler_exponent"] = exponents
+    dims = ("case", "model", "wohler_exponent")
+    data["top_slope_equivalent_range"] = (dims, slope)
+    data["tether_force_equivalent_range"] = (dims, tension[:, None, None] * slope)
+    return data, coords
+
+
 def sea_surface_elevation(case, times, elevation_table=None) -> np.ndarray:
     """Wave elevation (m) at the platform's reference point x = 0 at ``times``: the regular wave's
     ``a r(t) cos(-w t)``, or the random sea's synthesised record (cubic Hermite between its grid
@@ -449,6 +509,10 @@ def build_dataset(raw, history: str | None = None) -> xr.Dataset:
         coords["height_above_anchor"] = (("case", "z"), np.outer([c.tether.length for c in cases], z))
     for name, values in _case_parameters(cases, packed).items():
         coords[name] = ("case", values)
+    if raw.cycles is not None:
+        cycle_data, cycle_coords = _cycle_variables(raw, np.array([c.tether.tension for c in cases], dtype=float))
+        data.update(cycle_data)
+        coords.update(cycle_coords)
 
     ds = xr.Dataset(data, coords=coords)
     for name in list(ds.variables):
@@ -481,6 +545,13 @@ def build_dataset(raw, history: str | None = None) -> xr.Dataset:
     )
     if statistics_mode:
         ds.attrs["statistics_start"] = raw.statistics.first * packed.history_interval
+    if raw.cycles is not None:
+        ds.attrs.update(
+            cycle_counting_start=raw.cycles.start_time,
+            cycle_counting_duration=raw.cycles.duration,
+            cycle_gate=raw.cycles.counting.gate,
+            cycle_reference_cycles=raw.cycles.counting.reference_cycles,
+        )
     return _summarise_solver(ds)
 
 

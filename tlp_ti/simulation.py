@@ -7,7 +7,7 @@ import numpy as np
 
 from .dataset import build_dataset, concatenate_cases
 from .engine.batch import MEMORY_BUDGET, cases_per_batch, check_cases, pack
-from .engine.collectors import StatisticsCollector
+from .engine.collectors import CycleCollector, CycleCounting, StatisticsCollector
 from .engine.launch import ENGINES, run
 from .engine.runtime import settings
 from .errors import ParameterError, check_bool, check_number
@@ -26,6 +26,7 @@ def simulate(
     spinup: float = 0.0,
     spectral_interval: float = 1.0,
     memory_budget: int = MEMORY_BUDGET,
+    fatigue=False,
 ):
     """Run cases and return an ``xarray.Dataset`` (see :mod:`tlp_ti.dataset`).
 
@@ -35,10 +36,17 @@ def simulate(
     grow with the duration. Cases are run in sub-batches whose wave tables and outputs fit in
     ``memory_budget`` bytes; results do not depend on how cases are grouped.
     ``progress(fraction)`` is called after each launch.
+    ``fatigue``: True (or a :class:`tlp_ti.engine.collectors.CycleCounting`) counts the rainflow
+    cycles of the top slope and of the force per tether at every time step from ``spinup`` on:
+    range histograms, full and half cycles and damage-equivalent ranges per case and model
+    (:mod:`tlp_ti.reliability.fatigue` turns them into damage). Taichi engine only.
     """
     if engine not in ENGINES:
         raise ParameterError("engine", engine, "one of " + ", ".join(repr(e) for e in ENGINES))
     check_bool("history", history)
+    counting = _cycle_counting(fatigue)
+    if counting is not None and engine != "taichi":
+        raise ParameterError("fatigue", fatigue, "used with engine 'taichi' (the kernels count every time step)")
     cases = check_cases(cases)
     models = check_models(models)
     duration, history_interval, snapshot_times = check_run_settings(duration, history_interval, snapshot_times)
@@ -51,6 +59,7 @@ def simulate(
         chunk = cases[first : first + batch]
         packed = pack(chunk, models, duration, history_interval, snapshot_times, dtype=dtype)
         collector = None if history else StatisticsCollector(packed, spinup, spectral_interval)
+        cycles = None if counting is None else CycleCollector(packed, counting, spinup)
         report = None
         if progress is not None:
             done = first / len(cases)
@@ -58,5 +67,13 @@ def simulate(
             def report(stop, total, done=done, size=len(chunk)):
                 progress(done + size / len(cases) * stop / total)
 
-        parts.append(build_dataset(run(packed, engine=engine, progress=report, collector=collector)))
+        parts.append(build_dataset(run(packed, engine=engine, progress=report, collector=collector, cycles=cycles)))
     return parts[0] if len(parts) == 1 else concatenate_cases(parts)
+
+
+def _cycle_counting(fatigue) -> CycleCounting | None:
+    if isinstance(fatigue, CycleCounting):
+        return fatigue
+    if isinstance(fatigue, bool):
+        return CycleCounting() if fatigue else None
+    raise ParameterError("fatigue", fatigue, "true, false or a tlp_ti.engine.collectors.CycleCounting")

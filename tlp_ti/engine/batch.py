@@ -66,6 +66,7 @@ class RawResult:
     arch: str
     wall_seconds: float
     statistics: object = None  # collectors.StatisticsCollector in statistics mode
+    cycles: object = None  # collectors.CycleCollector when cycles are counted
 
 
 def _row_time_step(case: Case, history_interval: float) -> tuple[float, int]:

@@ -81,3 +81,123 @@ class StatisticsCollector:
     @property
     def std(self) -> np.ndarray:
         return np.sqrt(self.m2 / max(self.count - 1, 1))
+
+
+# Range bins of the cycle histograms: log-spaced, RANGE_BINS_PER_DECADE per decade between the
+# limits, plus one bin below (down to 0) and one above (up to inf). 20 per decade keep the damage
+# of a smooth range distribution within ~1.5 % at m = 5 (bin-centre rule; see reliability.fatigue).
+RANGE_BINS_PER_DECADE = 20
+SLOPE_RANGE_LIMITS = (1.0e-8, 1.0)  # rad: below, a cycle's damage is nil; above, the row has diverged
+FORCE_RANGE_LIMITS = (1.0, 1.0e8)  # N per tether
+# Most values the rainflow residue of a row may hold: a stationary record leaves a few dozen.
+RESIDUE_CAPACITY = 512
+
+
+def range_edges(low: float, high: float, per_decade: int = RANGE_BINS_PER_DECADE) -> np.ndarray:
+    """Bin edges 0, low, ..., high, inf (log-spaced between low and high)."""
+    decades = int(round(math.log10(high / low) * per_decade))
+    inner = low * 10.0 ** (np.arange(decades + 1) / per_decade)
+    return np.concatenate([[0.0], inner, [np.inf]])
+
+
+class CycleCounting:
+    """Settings of the cycle counting of the top connection (``simulate(..., fatigue=...)``).
+
+    ``wohler_exponents``: the exponents m of the damage-equivalent ranges
+    S_eq = (sum n_i S_i^m / reference_cycles)^(1/m), summed exactly cycle by cycle.
+    ``gate`` (rad): hysteresis of the turning-point tracker; rainflow cycles of a top-slope
+    range up to the gate are not counted, all larger ones are (1e-9 rad: far below any range
+    that matters, far above the rounding noise of a series at rest).
+    """
+
+    def __init__(self, wohler_exponents=(3.0, 4.0, 5.0), gate: float = 1.0e-9, reference_cycles: float = 1.0e7):
+        from ..errors import ParameterError, check_number
+
+        try:
+            exponents = [float(m) for m in wohler_exponents] if not isinstance(wohler_exponents, (str, bytes)) else None
+        except (TypeError, ValueError):
+            exponents = None
+        if not exponents:
+            raise ParameterError("fatigue.wohler_exponents", wohler_exponents, "a non-empty list of numbers > 0")
+        for index, m in enumerate(exponents):
+            check_number(f"fatigue.wohler_exponents[{index}]", m, gt=0, le=20)
+        if len(set(exponents)) != len(exponents):
+            raise ParameterError("fatigue.wohler_exponents", wohler_exponents, "distinct exponents")
+        self.wohler_exponents = tuple(exponents)
+        self.gate = check_number("fatigue.gate", gate, unit="rad", ge=0, lt=1e-3)
+        self.reference_cycles = check_number("fatigue.reference_cycles", reference_cycles, unit="cycles", gt=0)
+
+    def __repr__(self):
+        return f"CycleCounting(wohler_exponents={self.wohler_exponents}, gate={self.gate}, reference_cycles={self.reference_cycles})"
+
+
+class CycleCollector:
+    """The rainflow counts of the top slope (and of the per-tether force T x slope, the same
+    cycles) of every row from sample ``first`` on: histograms over fixed range bins, full and
+    half cycles, the exact sums sum n S^m. Filled by the Taichi engine, which extracts the
+    turning points of every time step in the kernels; ``keep_reversals`` also keeps each row's
+    turning points (for tests; memory grows with the run)."""
+
+    def __init__(self, packed, counting: CycleCounting, spinup: float = 0.0, keep_reversals: bool = False):
+        self.counting = counting
+        self.first = int(math.ceil(spinup / packed.history_interval - 1e-9))
+        if self.first >= packed.n_samples:
+            raise ValueError("spinup leaves no samples to count")
+        # the counted record: every time step from start_time to the end of the run
+        self.start_time = self.first * packed.history_interval
+        self.duration = (packed.n_samples - 1 - self.first) * packed.history_interval
+        self.edges = np.stack([range_edges(*SLOPE_RANGE_LIMITS), range_edges(*FORCE_RANGE_LIMITS)])
+        self.n_bins = self.edges.shape[1] - 1
+        self.exponents = np.array(counting.wohler_exponents)
+        self.keep_reversals = keep_reversals
+        self.reversals = [[] for _ in range(packed.n_rows)] if keep_reversals else None
+        self.histograms = None  # (row, quantity (slope, force), bin) cycles, half cycles as 0.5
+        self.moments = None  # (row, exponent) sum n S^m of the slope ranges
+        self.full_cycles = None
+        self.half_cycles = None
+        self.overflow = None
+
+    def add_reversals(self, counts: np.ndarray, values: np.ndarray):
+        for row, count in enumerate(counts):
+            self.reversals[row].extend(values[row, :count].tolist())
+
+    def finish(self, histograms, moments, totals):
+        self.histograms = histograms
+        self.moments = moments
+        self.full_cycles = totals[:, 0]
+        self.half_cycles = totals[:, 1]
+        self.overflow = totals[:, 2] != 0
+
+
+def turning_points(series, gate: float = 0.0) -> np.ndarray:
+    """The turning points of ``series`` by the kernels' rules (kernels.track_turning_point): the
+    first value; each running extreme once the series has moved back from it by more than
+    ``gate``; the last running extreme. With gate 0 these are rainflow.reversals' points, except
+    that the series ends at its last extreme rather than its last value."""
+    points = []
+    direction = 2
+    candidate = 0.0
+    for value in np.asarray(series, dtype=float).tolist():
+        if direction == 2:
+            points.append(value)
+            direction, candidate = 0, value
+        elif direction == 0:
+            if value - candidate > gate:
+                direction, candidate = 1, value
+            elif candidate - value > gate:
+                direction, candidate = -1, value
+        elif direction == 1:
+            if value > candidate:
+                candidate = value
+            elif candidate - value > gate:
+                points.append(candidate)
+                direction, candidate = -1, value
+        else:
+            if value < candidate:
+                candidate = value
+            elif value - candidate > gate:
+                points.append(candidate)
+                direction, candidate = 1, value
+    if direction in (1, -1):
+        points.append(candidate)
+    return np.array(points)

@@ -344,6 +344,167 @@ def platform_step(row_float: ti.template(), row_int: ti.template(), elements: ti
     return new_surge, new_velocity, mid_velocity, hydrodynamic_force
 
 
+@ti.func
+def top_slope(model, surge, below_top, length, dz, tension, mass, drag, acceleration, mid_velocity):
+    """The slope at the top connection at time n: Y/L for the straight model, else the
+    second-order slope of the tether's last half cell (see the module docstring)."""
+    slope = surge / length
+    if model != STRAIGHT:
+        slope = (surge - below_top) / dz + 0.5 * dz / tension * (mass * acceleration + drag * ti.abs(mid_velocity) * mid_velocity)
+    return slope
+
+
+# Turning-point tracker states (cycle_direction): no value seen yet, first value kept and the
+# direction not yet known, rising (candidate = running maximum), falling (running minimum).
+TRACK_EMPTY, TRACK_UNDECIDED, TRACK_RISING, TRACK_FALLING = 2, 0, 1, -1
+
+
+@ti.func
+def store_reversal(reversals: ti.template(), row, count, value):
+    if count < reversals.shape[1]:
+        reversals[row, count] = value
+    return count + 1
+
+
+@ti.func
+def track_turning_point(reversals: ti.template(), row, value, gate, direction, candidate, count):
+    """Feed one value of a row's series to its turning-point tracker. A running extreme becomes
+    a turning point once the series has moved back from it by more than ``gate`` (hysteresis:
+    it removes the rainflow cycles of range <= gate and no others). The series' first value is
+    a turning point too; the last running extreme is added when the counting is closed.
+    Returns the new (direction, candidate, count) as one float vector (the caller casts back:
+    a returned tuple takes a common type); the same rules as
+    :func:`tlp_ti.engine.collectors.turning_points`."""
+    new_direction = direction
+    new_candidate = candidate
+    new_count = count
+    if direction == TRACK_EMPTY:
+        new_count = store_reversal(reversals, row, count, value)
+        new_direction = TRACK_UNDECIDED
+        new_candidate = value
+    elif direction == TRACK_UNDECIDED:
+        if value - candidate > gate:
+            new_direction = TRACK_RISING
+            new_candidate = value
+        elif candidate - value > gate:
+            new_direction = TRACK_FALLING
+            new_candidate = value
+    elif direction == TRACK_RISING:
+        if value > candidate:
+            new_candidate = value
+        elif candidate - value > gate:
+            new_count = store_reversal(reversals, row, count, candidate)
+            new_direction = TRACK_FALLING
+            new_candidate = value
+    else:
+        if value < candidate:
+            new_candidate = value
+        elif value - candidate > gate:
+            new_count = store_reversal(reversals, row, count, candidate)
+            new_direction = TRACK_RISING
+            new_candidate = value
+    return new_direction, new_candidate, new_count
+
+
+@ti.func
+def range_bin(edges: ti.template(), quantity, n_bins, value):
+    """Bin i with edges[quantity, i] <= value < edges[quantity, i + 1] (edges[.., 0] = 0, the
+    last edge inf): a bisection, so that the host finds the same bin with numpy.searchsorted."""
+    low = 0
+    high = n_bins
+    while high - low > 1:
+        middle = (low + high) // 2
+        if value >= edges[quantity, middle]:
+            low = middle
+        else:
+            high = middle
+    return low
+
+
+@ti.func
+def add_cycle(histograms: ti.template(), moments: ti.template(), totals: ti.template(), edges: ti.template(), exponents: ti.template(), row, n_bins, n_exponents, tension, value_range, weight):
+    slope_bin = range_bin(edges, 0, n_bins, value_range)
+    histograms[row, 0, slope_bin] = histograms[row, 0, slope_bin] + weight
+    force_bin = range_bin(edges, 1, n_bins, tension * value_range)
+    histograms[row, 1, force_bin] = histograms[row, 1, force_bin] + weight
+    for e in range(n_exponents):
+        moments[row, e] = moments[row, e] + weight * ti.pow(value_range, exponents[e])
+    if weight == 1.0:
+        totals[row, 0] = totals[row, 0] + 1.0
+    else:
+        totals[row, 1] = totals[row, 1] + 1.0
+
+
+@ti.kernel
+def count_cycles(
+    row_float: ti.template(),
+    status: ti.template(),
+    reversals: ti.template(),
+    reversal_count: ti.template(),
+    cycle_value: ti.template(),
+    cycle_direction: ti.template(),
+    residue: ti.template(),
+    residue_size: ti.template(),
+    edges: ti.template(),
+    histograms: ti.template(),
+    moments: ti.template(),
+    exponents: ti.template(),
+    totals: ti.template(),
+    n_rows: ti.i32,
+    n_bins: ti.i32,
+    n_exponents: ti.i32,
+    closing: ti.i32,
+):
+    """Rainflow counting (ASTM E1049-85, 5.4.4, three-point rule) of the turning points the last
+    launch stored, carrying each row's residue to the next launch; the buffer is emptied.
+    ``closing``: the run is over; the tracker's last extreme is added and every range left in the
+    residue counts as a half cycle. totals[row] = (full cycles, half cycles, overflow flag)."""
+    ti.loop_config(block_dim=LaunchConfig.block_dim)
+    for row in range(row_float.shape[0]):
+        if row < n_rows and status[row] == 0:
+            tension = row_float[row, F_TENSION]
+            size = residue_size[row]
+            n_new = reversal_count[row]
+            if n_new > reversals.shape[1]:
+                totals[row, 2] = 1.0
+                n_new = reversals.shape[1]
+            n_points = n_new
+            if closing != 0 and (cycle_direction[row] == TRACK_RISING or cycle_direction[row] == TRACK_FALLING):
+                n_points += 1
+            for i in range(n_points):
+                value = cycle_value[row]
+                if i < n_new:
+                    value = reversals[row, i]
+                if size < residue.shape[1]:
+                    residue[row, size] = value
+                    size += 1
+                else:
+                    totals[row, 2] = 1.0
+                while size >= 3:
+                    later = ti.abs(residue[row, size - 1] - residue[row, size - 2])
+                    earlier = ti.abs(residue[row, size - 2] - residue[row, size - 3])
+                    if later < earlier:
+                        break
+                    if size == 3:
+                        # the range holds the starting point: half a cycle, the start moves on
+                        add_cycle(histograms, moments, totals, edges, exponents, row, n_bins, n_exponents, tension, earlier, 0.5)
+                        residue[row, 0] = residue[row, 1]
+                        residue[row, 1] = residue[row, 2]
+                        size = 2
+                    else:
+                        add_cycle(histograms, moments, totals, edges, exponents, row, n_bins, n_exponents, tension, earlier, 1.0)
+                        residue[row, size - 3] = residue[row, size - 1]
+                        size -= 2
+            if closing != 0:
+                for j in range(size - 1):
+                    add_cycle(
+                        histograms, moments, totals, edges, exponents, row, n_bins, n_exponents, tension,
+                        ti.abs(residue[row, j + 1] - residue[row, j]), 0.5,
+                    )
+            residue_size[row] = size
+            reversal_count[row] = 0
+
+
 @ti.kernel
 def advance(
     row_float: ti.template(),
@@ -361,12 +522,23 @@ def advance(
     first_sample: ti.i32,
     stop_sample: ti.i32,
     last_snapshot_slot: ti.i32,
+    cycles: ti.template(),
+    reversals: ti.template(),
+    reversal_count: ti.template(),
+    cycle_value: ti.template(),
+    cycle_direction: ti.template(),
+    cycle_first_sample: ti.i32,
+    gate: float,
 ):
     """Advance rows 0..n_rows-1 from sample ``first_sample`` to just past ``stop_sample - 1``,
     storing the tether shapes of the last sample in snapshot ``last_snapshot_slot`` (-1: none).
 
     Sample s is recorded during the step that starts at t = s k dt (k steps per sample), because
     the top slope at time n needs the platform acceleration, known only once that step is taken.
+
+    ``cycles`` (compile-time): the top slope of every step from sample ``cycle_first_sample`` on
+    also goes to the row's turning-point tracker, whose turning points fill ``reversals``
+    (emptied by :func:`count_cycles` after each launch); off, none of it is compiled.
     """
     ti.loop_config(block_dim=LaunchConfig.block_dim)
     # The loop runs over the fields' fixed capacity: with a compile-time bound LLVM knows the
@@ -401,6 +573,13 @@ def advance(
             if first_sample > 0:
                 next_step = (first_sample - 1) * steps_per_sample + 1
             cos_phase, sin_phase = wave_phase(row_float, row, next_step * dt, surge)
+            direction = 0
+            candidate = 0.0
+            n_reversals = 0
+            if ti.static(cycles):
+                direction = cycle_direction[row]
+                candidate = cycle_value[row]
+                n_reversals = reversal_count[row]
             for sample in range(first_sample, stop_sample):
                 # Plain steps: the k - 1 steps between two recorded samples (none before sample 0).
                 first_plain = (sample - 1) * steps_per_sample + 1
@@ -414,9 +593,18 @@ def advance(
                         below_top, unused_kinetic, unused_potential = tether_sweep(
                             y, v, snapshots, row, nodes, half_laplacian, four_b, dt, -1, False
                         )
-                    new_surge, new_velocity, unused_mid, unused_force = platform_step(
+                    new_surge, new_velocity, plain_mid, unused_force = platform_step(
                         row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
                     )
+                    if ti.static(cycles):
+                        if sample > cycle_first_sample:
+                            plain_slope = top_slope(
+                                model, surge, below_top, length, dz, tension, mass, drag, (new_velocity - velocity_half) / dt, plain_mid
+                            )
+                            tracked = track_turning_point(reversals, row, plain_slope, gate, direction, candidate, n_reversals)
+                            direction = ti.cast(tracked[0], ti.i32)
+                            candidate = tracked[1]
+                            n_reversals = ti.cast(tracked[2], ti.i32)
                     cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
                     velocity_previous = velocity_half
                     velocity_half = new_velocity
@@ -440,12 +628,9 @@ def advance(
                 )
                 cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
                 acceleration = (new_velocity - velocity_half) / dt
-                slope = surge / length
+                slope = top_slope(model, surge, below_top, length, dz, tension, mass, drag, acceleration, mid_velocity)
                 energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge
                 if model != STRAIGHT:
-                    slope = (surge - below_top) / dz + 0.5 * dz / tension * (
-                        mass * acceleration + drag * ti.abs(mid_velocity) * mid_velocity
-                    )
                     energy = 0.5 * top_mass * mid_velocity * mid_velocity + count * (
                         0.5 * mass * dz * kinetic + 0.5 * tension / dz * potential
                     )
@@ -459,6 +644,12 @@ def advance(
                             snapshots[row, slot, j] = surge * j / nodes
                 out = sample - first_sample
                 diverged = not (ti.abs(surge) < divergence_limit and ti.abs(slope) < SLOPE_DIVERGENCE_LIMIT)
+                if ti.static(cycles):
+                    if sample >= cycle_first_sample and not diverged:
+                        tracked = track_turning_point(reversals, row, slope, gate, direction, candidate, n_reversals)
+                        direction = ti.cast(tracked[0], ti.i32)
+                        candidate = tracked[1]
+                        n_reversals = ti.cast(tracked[2], ti.i32)
                 if not diverged:
                     samples[row, out, O_SURGE] = surge
                     samples[row, out, O_TOP_SLOPE] = slope
@@ -475,3 +666,7 @@ def advance(
             platform_state[row, P_SURGE] = surge
             platform_state[row, P_VELOCITY] = velocity_half
             platform_state[row, P_PREVIOUS_VELOCITY] = velocity_previous
+            if ti.static(cycles):
+                cycle_direction[row] = direction
+                cycle_value[row] = candidate
+                reversal_count[row] = n_reversals

@@ -11,11 +11,14 @@ from ..errors import ParameterError
 from . import kernels as K
 from . import layout
 from .batch import PackedBatch, RawResult
-from .collectors import HistoryCollector, StatisticsCollector
+from .collectors import RESIDUE_CAPACITY, CycleCollector, HistoryCollector, StatisticsCollector
 from .numpy_engine import run_numpy
 
 # Largest sample buffer per launch (bytes); longer runs are cut into several launches.
 LAUNCH_BUFFER_BYTES = 32 * 2**20
+# Largest turning-point buffer (bytes). It holds one value per time step of a launch, the most
+# turning points a launch can make, so it never overflows; launches are shortened to fit it.
+REVERSAL_BUFFER_BYTES = 32 * 2**20
 
 
 def _launch_plan(packed: PackedBatch, chunk: int):
@@ -36,7 +39,7 @@ def _launch_plan(packed: PackedBatch, chunk: int):
 _buffers: dict = {}
 
 
-def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
+def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollector | None = None) -> dict:
     """The Taichi fields the kernels work on, made once and reused by every batch that fits.
 
     Kernels see only fields (no external arrays) and loop over the fields' fixed row capacity,
@@ -53,7 +56,15 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
         "snapshots": max(1, len(packed.snapshot_samples)),
         "wave_series": 1,
         "wave_points": 2,
+        # cycle counting: the fields are a single value each while no batch has asked for it
+        "reversals": 1,
+        "residue": 1,
+        "bins": 1,
+        "exponents": 1,
     }
+    steps_per_sample = int(packed.row_int[:, layout.I_STEPS_PER_SAMPLE].max())
+    if cycles is not None:
+        needed.update(reversals=steps_per_sample + 2, residue=RESIDUE_CAPACITY, bins=cycles.n_bins, exponents=len(cycles.exponents))
     random_tables = [table for table in packed.wave_tables if table is not None]
     if random_tables:
         needed["wave_series"] = max(table.shape[0] for table in random_tables)
@@ -79,6 +90,9 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
         whole_launch = int(math.ceil(chunk * packed.history_interval / finest)) + 3
         affordable = WAVE_BUFFER_BYTES // (rows * sizes["wave_series"] * 8)
         sizes["wave_points"] = int(max(sizes["wave_points"], min(whole_launch, affordable)))
+    if cycles is not None:
+        affordable = max(1, REVERSAL_BUFFER_BYTES // (rows * steps_per_sample * 8))
+        sizes["reversals"] = int(max(sizes["reversals"], steps_per_sample * min(chunk, affordable) + 2))
     shapes = {
         "row_float": (ti_float, (rows, layout.N_ROW_FLOAT)),
         "row_int": (ti.i32, (rows, layout.N_ROW_INT)),
@@ -91,6 +105,17 @@ def _device_buffers(packed: PackedBatch, ti_float, config) -> dict:
         "snapshots": (ti_float, (rows, sizes["snapshots"], sizes["points"])),
         "wave": (ti_float, (rows, sizes["wave_series"], sizes["wave_points"])),
         "wave_origin": (ti.i32, (rows,)),
+        "reversals": (ti_float, (rows, sizes["reversals"])),
+        "reversal_count": (ti.i32, (rows,)),
+        "cycle_value": (ti_float, (rows,)),
+        "cycle_direction": (ti.i32, (rows,)),
+        "residue": (ti_float, (rows, sizes["residue"])),
+        "residue_size": (ti.i32, (rows,)),
+        "range_edges": (ti_float, (2, sizes["bins"] + 1)),
+        "histograms": (ti_float, (rows, 2, sizes["bins"])),
+        "moments": (ti_float, (rows, sizes["exponents"])),
+        "exponents": (ti_float, (sizes["exponents"],)),
+        "cycle_totals": (ti_float, (rows, 3)),
     }
     builder = ti.FieldsBuilder()
     made = {}
@@ -144,8 +169,9 @@ def _load(field_, values: np.ndarray):
     field_.from_numpy(padded)
 
 
-def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
-    """Advance a packed batch with the Taichi kernels."""
+def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: CycleCollector | None = None) -> RawResult:
+    """Advance a packed batch with the Taichi kernels; with ``cycles``, also count the rainflow
+    cycles of every row's top slope at every time step."""
     import time
 
     import taichi as ti
@@ -156,7 +182,7 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
     dtype = config["dtype"]
     ti_float = ti.f64 if dtype == np.float64 else ti.f32
     start_time = time.perf_counter()
-    fields = _device_buffers(packed, ti_float, config)
+    fields = _device_buffers(packed, ti_float, config, cycles)
     rows = packed.n_rows
     for name in ("row_float", "elements", "y", "v", "platform_state"):
         _load(fields[name], getattr(packed, name).astype(dtype))
@@ -171,8 +197,28 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
     if random_cases:
         finest = min(c.sea.wave_grid_step for c in random_cases)
         chunk = max(1, min(chunk, int((fields["sizes"]["wave_points"] - 3) * finest / packed.history_interval)))
+    cycle_fields = [fields[name] for name in ("reversals", "reversal_count", "cycle_value", "cycle_direction")]
+    counting = [False, *cycle_fields, 0, 0.0]
+    if cycles is not None:
+        steps_per_sample = int(packed.row_int[:, layout.I_STEPS_PER_SAMPLE].max())
+        chunk = max(1, min(chunk, (fields["sizes"]["reversals"] - 2) // steps_per_sample))
+        for name in ("reversal_count", "cycle_value", "residue_size", "histograms", "moments", "cycle_totals"):
+            fields[name].fill(0)
+        fields["cycle_direction"].fill(K.TRACK_EMPTY)
+        edges = np.full(fields["range_edges"].shape, np.inf)
+        edges[:, : cycles.edges.shape[1]] = cycles.edges
+        fields["range_edges"].from_numpy(edges.astype(dtype))
+        _load(fields["exponents"], cycles.exponents.astype(dtype))
+        counting = [True, *cycle_fields, cycles.first, cycles.counting.gate]
     plan = _launch_plan(packed, chunk)
     waves = [fields["wave"], fields["wave_origin"]]
+
+    def count(closing):
+        K.count_cycles(
+            fields["row_float"], fields["status"], *cycle_fields, fields["residue"], fields["residue_size"],
+            fields["range_edges"], fields["histograms"], fields["moments"], fields["exponents"], fields["cycle_totals"],
+            rows, cycles.n_bins, len(cycles.exponents), closing,
+        )
 
     def load_waves(start, stop):
         if random_cases:
@@ -186,12 +232,27 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
         if start > 0:
             load_waves(start, stop)
         fields["samples"].fill(np.nan)
-        K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot)
+        K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot, *counting)
+        if cycles is not None:
+            if cycles.keep_reversals:
+                cycles.add_reversals(fields["reversal_count"].to_numpy()[:rows], fields["reversals"].to_numpy()[:rows])
+            count(0)
         recorded = np.empty((rows, stop - start, layout.N_OUTPUT), dtype=dtype)
         K.read_samples(fields["samples"], recorded)
         collector.add(start, stop, recorded)
         if progress is not None:
             progress(stop, packed.n_samples)
+    if cycles is not None:
+        if cycles.keep_reversals:
+            direction = fields["cycle_direction"].to_numpy()[:rows]
+            last = fields["cycle_value"].to_numpy()[:rows, None]
+            cycles.add_reversals((np.abs(direction) == 1).astype(int), last)
+        count(1)
+        cycles.finish(
+            fields["histograms"].to_numpy()[:rows, :, : cycles.n_bins].astype(np.float64),
+            fields["moments"].to_numpy()[:rows, : len(cycles.exponents)].astype(np.float64),
+            fields["cycle_totals"].to_numpy()[:rows].astype(np.float64),
+        )
     ti.sync()
     return RawResult(
         packed=packed,
@@ -202,16 +263,19 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None) -> RawResult:
         arch=config["arch"],
         wall_seconds=time.perf_counter() - start_time,
         statistics=collector if isinstance(collector, StatisticsCollector) else None,
+        cycles=cycles,
     )
 
 
 ENGINES = ("taichi", "numpy")
 
 
-def run(packed: PackedBatch, engine: str = "taichi", progress=None, collector=None) -> RawResult:
+def run(packed: PackedBatch, engine: str = "taichi", progress=None, collector=None, cycles: CycleCollector | None = None) -> RawResult:
     if engine == "taichi":
-        return run_taichi(packed, progress=progress, collector=collector)
+        return run_taichi(packed, progress=progress, collector=collector, cycles=cycles)
     if engine == "numpy":
+        if cycles is not None:
+            raise ParameterError("fatigue", "on", "used with the taichi engine (the numpy engine keeps no per-step slope)")
         raw = run_numpy(packed, progress=progress)
         if collector is not None:
             collector.add(0, packed.n_samples, raw.samples)
