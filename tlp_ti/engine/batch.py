@@ -148,7 +148,11 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
 
 
 def check_cases(cases) -> tuple:
-    cases = tuple(cases) if not isinstance(cases, Case) else (cases,)
+    if isinstance(cases, Case):
+        cases = (cases,)
+    if isinstance(cases, (str, bytes, dict)) or not hasattr(cases, "__iter__"):
+        raise ParameterError("cases", cases, "a non-empty list of tlp_ti.Case")
+    cases = tuple(cases)
     if not cases:
         raise ParameterError("cases", cases, "a non-empty list of tlp_ti.Case")
     for index, case in enumerate(cases):

@@ -20,6 +20,7 @@ from .sea import Sea
 from .tether import Tether
 
 MODELS = ("curved", "straight", "prescribed")
+MAX_SEGMENTS = 20000
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,7 @@ class Solver:
 
     def __post_init__(self):
         set_ = object.__setattr__
-        set_(self, "nodes", check_integer("solver.nodes", self.nodes, ge=4, le=20000))
+        set_(self, "nodes", check_integer("solver.nodes", self.nodes, ge=4, le=MAX_SEGMENTS))
         if self.node_spacing is not None:
             set_(self, "node_spacing", check_number("solver.node_spacing", self.node_spacing, unit="m", gt=0))
         set_(self, "cfl", check_number("solver.cfl", self.cfl, gt=0, le=1))
@@ -93,6 +94,13 @@ class Case:
         ):
             if not isinstance(getattr(self, name), kind):
                 raise ParameterError(name, getattr(self, name), f"a tlp_ti.{kind.__name__}")
+        spacing = self.solver.node_spacing
+        if spacing is not None and not self.tether.length / spacing <= MAX_SEGMENTS:
+            raise ParameterError(
+                "solver.node_spacing",
+                spacing,
+                f">= tether.length / {MAX_SEGMENTS} = {self.tether.length / MAX_SEGMENTS:g} m (at most {MAX_SEGMENTS} segments)",
+            )
         keel = self.keel_depth
         if not keel < self.sea.water_depth:
             raise ParameterError(
@@ -203,6 +211,8 @@ def paper_case(**dotted_values) -> Case:
 def check_models(models) -> tuple[str, ...]:
     if isinstance(models, str):
         models = (models,)
+    if not hasattr(models, "__iter__"):
+        raise ParameterError("models", models, "a non-empty list of " + ", ".join(MODELS))
     models = tuple(models)
     if not models:
         raise ParameterError("models", models, "a non-empty list of " + ", ".join(MODELS))
@@ -217,8 +227,12 @@ def check_models(models) -> tuple[str, ...]:
 def check_run_settings(duration, history_interval, snapshot_times):
     duration = check_number("duration", duration, unit="s", gt=0)
     history_interval = check_number("output.history_interval", history_interval, unit="s", gt=0, le=duration)
+    if snapshot_times is None:
+        snapshot_times = ()
+    if isinstance(snapshot_times, (str, bytes, dict)) or not hasattr(snapshot_times, "__iter__"):
+        raise ParameterError("output.snapshot_times", snapshot_times, "a list of times in s")
     snapshots = []
-    for index, value in enumerate(snapshot_times or ()):
+    for index, value in enumerate(snapshot_times):
         snapshots.append(check_number(f"output.snapshot_times[{index}]", value, unit="s", ge=0, le=duration))
     return duration, history_interval, tuple(snapshots)
 

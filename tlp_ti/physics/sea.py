@@ -33,6 +33,9 @@ SPECTRA = ("regular", "jonswap", "pierson-moskowitz", "table")
 RANDOM_SPECTRA = ("jonswap", "pierson-moskowitz", "table")
 # Band of the parametric spectra, in multiples of the peak frequency: it holds all but ~0.2 % of the variance.
 BAND = (0.2, 5.0)
+MAX_SEED = 2**63 - 1
+# The kernels index the wave grid with 32-bit integers.
+MAX_GRID_POINTS = 2**31 - 1
 
 
 def wave_number(angular_frequency: float, water_depth: float = math.inf) -> float:
@@ -133,8 +136,9 @@ class Sea:
         set_(self, "peak_period", check_number("sea.peak_period", self.peak_period, unit="s", gt=0))
         if self.gamma is not None:
             set_(self, "gamma", check_number("sea.gamma", self.gamma, ge=1, le=7))  # A_gamma of DNV-RP-C205 holds Hs to 1 % up to 7
-        set_(self, "seed", check_integer("sea.seed", self.seed, ge=0))
-        set_(self, "realization", check_integer("sea.realization", self.realization, ge=0))
+        # Seeds are stored as int64 case coordinates.
+        set_(self, "seed", check_integer("sea.seed", self.seed, ge=0, le=MAX_SEED))
+        set_(self, "realization", check_integer("sea.realization", self.realization, ge=0, le=MAX_SEED))
         check_bool("sea.random_amplitudes", self.random_amplitudes)
         set_(self, "wave_grid_step", check_number("sea.wave_grid_step", self.wave_grid_step, unit="s", gt=0, le=5))
         if self.repeat_period is not None:
@@ -157,7 +161,7 @@ class Sea:
             raise ParameterError(
                 "sea.displaced_kinematics", True, "false for a random sea (synthesised at the undisplaced hull)"
             )
-        if self.spectrum == "table":
+        if self.spectrum == "table" or self.spectrum_table is not None:
             set_(self, "spectrum_table", _check_table(self.spectrum_table))
 
     @property
@@ -238,6 +242,39 @@ class Sea:
             raise ValueError("sea.spectrum 'regular' is not synthesised")
         return Synthesis.of(self, duration)
 
+    def grid_points(self, duration: float) -> int:
+        """Points of the wave grid that a run of ``duration`` seconds reads (the last one
+        interpolated towards included)."""
+        points = duration / self.wave_grid_step + 2
+        if not points <= MAX_GRID_POINTS:
+            raise ParameterError(
+                "sea.wave_grid_step",
+                self.wave_grid_step,
+                f">= {duration / (MAX_GRID_POINTS - 2):.3g} s for a {duration:g} s run (at most {MAX_GRID_POINTS} wave grid points)",
+            )
+        return int(math.ceil(duration / self.wave_grid_step)) + 2
+
+    def fft_length(self, duration: float) -> int:
+        """Wave-grid steps in one repetition period of the synthesised record: the shortest fast
+        FFT length of at least :meth:`grid_points`, or ``repeat_period`` in grid steps."""
+        import scipy.fft
+
+        needed = self.grid_points(duration)
+        if self.repeat_period is None:
+            return scipy.fft.next_fast_len(needed, real=True)
+        if not self.repeat_period / self.wave_grid_step <= MAX_GRID_POINTS:
+            raise ParameterError(
+                "sea.repeat_period",
+                self.repeat_period,
+                f"<= {MAX_GRID_POINTS * self.wave_grid_step:.4g} s ({MAX_GRID_POINTS} wave grid steps of {self.wave_grid_step:g} s)",
+            )
+        n_fft = int(round(self.repeat_period / self.wave_grid_step))
+        if n_fft < needed:
+            raise ParameterError(
+                "sea.repeat_period", self.repeat_period, f">= the duration plus two wave grid steps ({needed * self.wave_grid_step:g} s)"
+            )
+        return n_fft
+
 
 def _check_table(table):
     requirement = "[[omega, S], ...] with omega > 0 strictly increasing and S >= 0, at least 2 rows"
@@ -274,18 +311,8 @@ class Synthesis:
 
     @classmethod
     def of(cls, sea: Sea, duration: float) -> "Synthesis":
-        import scipy.fft
-
         step = sea.wave_grid_step
-        needed = int(math.ceil(duration / step)) + 2
-        if sea.repeat_period is None:
-            n_fft = scipy.fft.next_fast_len(needed, real=True)
-        else:
-            n_fft = int(round(sea.repeat_period / step))
-            if n_fft < needed:
-                raise ParameterError(
-                    "sea.repeat_period", sea.repeat_period, f">= the duration plus two wave grid steps ({needed * step:g} s)"
-                )
+        n_fft = sea.fft_length(duration)
         d_omega = 2 * math.pi / (n_fft * step)
         j = np.arange(1, (n_fft + 1) // 2)  # below the Nyquist frequency
         omega = j * d_omega
