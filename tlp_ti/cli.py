@@ -76,6 +76,16 @@ def _parser() -> argparse.ArgumentParser:
     status = commands.add_parser("status", help="what a campaign folder holds")
     status.add_argument("folder")
 
+    site = commands.add_parser("site", help="fit a joint Hs-Tz model to a site's sea states and write its contours to DIR")
+    site.add_argument("file", help="hourly record (the NDBC benchmark format or a CSV with hs/tz columns), or a scatter table with --scatter")
+    site.add_argument("-o", "--output", required=True, help="output folder: site.nc and site_contours.png")
+    site.add_argument("--model", default="omae2020", help="joint model: omae2020 or dnv")
+    site.add_argument("--return-period", type=float, action="append", help="years (repeatable; default 1 and 100)")
+    site.add_argument("--state-duration", help="hours per sea state, e.g. 1h or 3h (default: the record's time step)")
+    site.add_argument("--method", default="iform", help="contour method: iform, isorm or direct_sampling")
+    site.add_argument("--points", type=int, default=180, help="points per contour")
+    site.add_argument("--scatter", action="store_true", help="FILE is a scatter table (occurrences per Hs x Tz bin)")
+
     report = commands.add_parser("report", help="figures and a markdown summary of a finished campaign")
     report.add_argument("folder")
     report.add_argument("--capacity", type=float, help="connection capacity (N) for exceedance probabilities")
@@ -145,6 +155,37 @@ def status_command(args) -> int:
     return 0
 
 
+def site_command(args) -> int:
+    from .plots import site_contours
+    from .reliability import site
+
+    site.check_choice("--model", args.model, site.JOINT_MODELS)
+    site.check_choice("--method", args.method, site.CONTOUR_METHODS)
+    if args.scatter:
+        if args.state_duration is None:
+            raise ParameterError("--state-duration", None, "given for a scatter table (e.g. 3h)")
+        states = site.read_scatter_table(args.file, args.state_duration).to_sea_states()
+    else:
+        states = site.read_sea_states(args.file, args.state_duration)
+    joint = site.fit_joint_model(states, args.model)
+    ds = site.site_dataset(states, joint, args.return_period or [1.0, 100.0], args.method, args.points)
+    folder = Path(args.output)
+    folder.mkdir(parents=True, exist_ok=True)
+    from .dataset import write_netcdf
+
+    written = [write_netcdf(ds, folder / "site.nc"), site_contours(ds, folder / "site_contours.png")]
+    print(
+        f"{states.source}: {states.n_states} sea states of {states.state_duration:g} h ({states.years:.1f} years), "
+        f"{states.skipped_rows} rows skipped, {states.missing_states} states missing in gaps"
+    )
+    for period, hs, tz in zip(ds.return_period.values, ds.significant_height.values, ds.zero_crossing_period.values):
+        top = int(hs.argmax())
+        print(f"{period:g}-year {args.method} contour ({args.model}): largest Hs {hs[top]:.2f} m at Tz {tz[top]:.2f} s")
+    for item in written:
+        print(f"wrote {item}")
+    return 0
+
+
 def report_command(args) -> int:
     from .campaigns.report import make_report
     from .campaigns.runner import RESULTS
@@ -166,7 +207,7 @@ def main(argv=None) -> int:
 
     parser = _parser()
     args = parser.parse_args(argv)
-    commands = {"paper": run_paper, "run": run_campaign_command, "status": status_command, "report": report_command}
+    commands = {"paper": run_paper, "run": run_campaign_command, "status": status_command, "report": report_command, "site": site_command}
     try:
         return commands[args.command](args)
     except (ParameterError, CampaignError) as error:

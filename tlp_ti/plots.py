@@ -9,6 +9,7 @@ import numpy as np
 
 CURVED_COLOUR = "tab:blue"
 STRAIGHT_COLOUR = "tab:orange"
+CONTOUR_COLOURS = ("tab:green", "tab:red", "tab:purple", "tab:brown", "tab:olive")
 
 
 def _pyplot():
@@ -186,5 +187,29 @@ def extreme_loads(per_case, ensemble, path, capacity: float | None = None) -> Pa
     axis.grid(alpha=0.3)
     axis.legend(fontsize=8)
     axis.set_title("Extreme horizontal load at the tether-top connection", fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def site_contours(site, path, points=None) -> Path:
+    """A site's record (Hs against Tz, one dot per sea state) with its environmental contours;
+    ``points``: optional (Hs, Tz) pairs drawn on top (simulated design sea states)."""
+    plt = _pyplot()
+    figure, axis = plt.subplots(figsize=(7.0, 5.5))
+    axis.scatter(site.record_zero_crossing_period, site.record_significant_height, s=1.5, color="0.55", alpha=0.35, lw=0, label="record")
+    for index, period in enumerate(site.return_period.values):
+        hs = np.append(site.significant_height.values[index], site.significant_height.values[index][0])
+        tz = np.append(site.zero_crossing_period.values[index], site.zero_crossing_period.values[index][0])
+        axis.plot(tz, hs, lw=1.6, color=CONTOUR_COLOURS[index % len(CONTOUR_COLOURS)], label=f"{period:g}-year contour")
+    if points is not None:
+        points = np.asarray(points)
+        axis.plot(points[:, 1], points[:, 0], "k^", ms=6, label="design sea states")
+    axis.set_xlabel("zero-up-crossing period Tz (s)")
+    axis.set_ylabel("significant wave height Hs (m)")
+    hours = site.attrs.get("state_duration_hours", float("nan"))
+    axis.set_title(f"{site.attrs.get('site_record', 'site')}: {site.attrs.get('joint_model', '')} model, "
+                   f"{site.attrs.get('contour_method', '')} contours, {hours:g} h sea states", fontsize=9)
+    axis.grid(alpha=0.3)
+    axis.legend(fontsize=8, loc="upper left")
     figure.tight_layout()
     return _save(figure, path)

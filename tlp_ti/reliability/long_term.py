@@ -1,0 +1,620 @@
+"""The N-year connection load: the full long-term analysis over a site's sea states, and the
+environmental-contour shortcut.
+
+Long-term analysis. The joint model (or a scatter table) is cut into bins of (Hs, Tz) with their
+probability per sea state ``p_b`` (``discretise``). In each bin S seeds of a JONSWAP sea give the
+maxima of the connection load over the simulated window; a Gumbel law fitted to them by maximum
+likelihood is the bin's short-term distribution ``G_b``. Gumbel, because the largest of the many
+load peaks of a stationary record is in the domain of attraction of the Gumbel law for every peak
+distribution with an exponential-type tail (Rayleigh, Weibull, Gaussian), and two parameters are
+what a handful of seeds can support. A simulated window of ``d_sim`` seconds stands for a sea state
+of ``d_state`` seconds through ``G_state = G_b ** (d_state / d_sim)`` (independent maxima of
+stationary windows; for a Gumbel law a shift of the location by ``scale ln(d_state / d_sim)``).
+The long-term distribution of the largest load in a random sea state is
+
+    F_LT(x) = sum_b p_b G_state,b(x)
+
+and the N-year load solves ``1 - F_LT(x) = d_state / (N years)``. The probability outside the
+bins (Hs beyond the grid, Tz tails, bins too improbable to simulate) is bounded, stated and kept
+below a fraction of the N-year exceedance probability, so that it can change the N-year
+exceedance by at most that fraction. Each bin's share of the N-year exceedance says where the
+risk comes from; a bootstrap over the seeds of every bin gives its sampling interval.
+
+Contour method. S seeds at K points of the N-year contour; the design value is the largest over
+the points of the ``fractile`` of the state-duration maximum.
+
+Reliability. With a lognormal connection capacity R (median or mean, coefficient of variation),
+the annual probability of failure is ``P_f = E_R[1 - F_LT(R) ** n]`` with n sea states per year,
+and the reliability index ``beta = -Phi^-1(P_f)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.optimize
+import scipy.stats
+import xarray as xr
+
+from ..dataset import with_attributes
+from ..errors import check_integer, check_number
+from .site import HOURS_PER_YEAR, JointModel, ScatterTable, SiteError, exceedance_probability, peak_period
+
+EULER_GAMMA = 0.5772156649015329
+
+
+@dataclass
+class SeaStateBins:
+    """Bins of (Hs, Tz) with their probability per sea state of ``state_duration`` hours."""
+
+    significant_height: np.ndarray  # (bin,) centre, m
+    zero_crossing_period: np.ndarray  # (bin,) centre, s
+    probability: np.ndarray  # (bin,)
+    height_edges: np.ndarray
+    period_edges: np.ndarray
+    state_duration: float  # hours
+    left_out: dict = field(default_factory=dict)  # probability outside the bins, by reason
+
+    @property
+    def n_bins(self) -> int:
+        return int(self.probability.size)
+
+    @property
+    def total_left_out(self) -> float:
+        return float(sum(self.left_out.values()))
+
+    def dataset(self) -> xr.Dataset:
+        ds = xr.Dataset(
+            {
+                "bin_significant_height": ("bin", self.significant_height),
+                "bin_zero_crossing_period": ("bin", self.zero_crossing_period),
+                "bin_probability": ("bin", self.probability),
+            },
+            coords={"bin": np.arange(self.n_bins)},
+        )
+        ds.attrs.update({"state_duration_hours": self.state_duration})
+        ds.attrs.update({f"left_out_{reason}": value for reason, value in self.left_out.items()})
+        return with_attributes(ds)
+
+
+def discretise(
+    joint: JointModel,
+    return_period=100.0,
+    height_step=0.5,
+    period_step=0.5,
+    relative_left_out=0.01,
+    sub_steps: int = 8,
+) -> SeaStateBins:
+    """Bins of the fitted joint model, extended beyond the data to where the ``return_period``
+    value is decided.
+
+    The probability outside the bins is at most ``relative_left_out`` times the exceedance
+    probability per state of the return period, a third each for: Hs above the grid (from the
+    marginal quantile), Tz outside the grid (conditional quantiles at every Hs), and the least
+    probable bins, which are dropped. Bin probabilities integrate the conditional Tz law over
+    ``sub_steps`` slices of each Hs bin.
+    """
+    alpha = exceedance_probability(return_period, joint.state_duration)
+    height_step = check_number("height_step", height_step, unit="m", gt=0, le=5)
+    period_step = check_number("period_step", period_step, unit="s", gt=0, le=5)
+    relative_left_out = check_number("relative_left_out", relative_left_out, gt=0, lt=1)
+    sub_steps = check_integer("sub_steps", sub_steps, ge=1, le=64)
+    budget = relative_left_out * alpha / 3.0
+    height_max = float(joint.height_quantile(1.0 - budget)[0])
+    height_edges = np.arange(0.0, math.ceil(height_max / height_step) * height_step + 0.5 * height_step, height_step)
+    # Slices of each Hs bin: their probability and the Hs at their middle.
+    slice_edges = np.linspace(height_edges[:-1], height_edges[1:], sub_steps + 1, axis=1)  # (hbin, sub+1)
+    slice_cdf = joint.height_cdf(slice_edges.ravel()).reshape(slice_edges.shape)
+    slice_probability = np.diff(slice_cdf, axis=1)
+    slice_height = 0.5 * (slice_edges[:, 1:] + slice_edges[:, :-1])
+    low = joint.period_quantile(np.full(slice_height.size, budget / 2.0), slice_height.ravel())
+    high = joint.period_quantile(np.full(slice_height.size, 1.0 - budget / 2.0), slice_height.ravel())
+    period_edges = np.arange(
+        math.floor(np.nanmin(low) / period_step) * period_step,
+        math.ceil(np.nanmax(high) / period_step) * period_step + 0.5 * period_step,
+        period_step,
+    )
+    period_edges = period_edges[period_edges >= 0.0]
+    heights = np.repeat(slice_height.ravel(), period_edges.size)
+    periods = np.tile(period_edges, slice_height.size)
+    conditional = joint.period_cdf(periods, heights).reshape(*slice_height.shape, period_edges.size)
+    probability = (slice_probability[:, :, None] * np.diff(conditional, axis=2)).sum(axis=1)  # (hbin, tbin)
+    inside_height = float(slice_cdf[-1, -1] - slice_cdf[0, 0])
+    left_out = {
+        "height_beyond_grid": float(1.0 - slice_cdf[-1, -1]),
+        "period_beyond_grid": float(max(inside_height - probability.sum(), 0.0)),
+    }
+    flat = probability.ravel()
+    order = np.argsort(flat, kind="stable")
+    dropped = order[np.cumsum(flat[order]) <= budget]
+    keep = np.ones(flat.size, dtype=bool)
+    keep[dropped] = False
+    keep &= flat > 0
+    left_out["improbable_bins"] = float(flat[~keep].sum())
+    h_index, t_index = np.unravel_index(np.nonzero(keep)[0], probability.shape)
+    return SeaStateBins(
+        significant_height=0.5 * (height_edges[h_index] + height_edges[h_index + 1]),
+        zero_crossing_period=0.5 * (period_edges[t_index] + period_edges[t_index + 1]),
+        probability=flat[keep],
+        height_edges=height_edges,
+        period_edges=period_edges,
+        state_duration=joint.state_duration,
+        left_out=left_out,
+    )
+
+
+def scatter_bins(table: ScatterTable) -> SeaStateBins:
+    """A scatter table's occupied bins as long-term bins (nothing left out inside the table; the
+    table says nothing beyond itself)."""
+    probability = table.probability
+    h_index, t_index = np.nonzero(probability > 0)
+    if table.period_kind != "tz":
+        raise SiteError("scatter table corner cell", "hs\\tp", "'hs\\tz' for long-term bins (Tz is the model's period)")
+    return SeaStateBins(
+        significant_height=table.height_centres[h_index],
+        zero_crossing_period=table.period_centres[t_index],
+        probability=probability[h_index, t_index],
+        height_edges=ScatterTable.edges(table.height_centres),
+        period_edges=ScatterTable.edges(table.period_centres),
+        state_duration=table.state_duration,
+        left_out={"beyond_table": 0.0},
+    )
+
+
+# Short-term distributions ------------------------------------------------------------------
+def gumbel_fit(maxima: np.ndarray, iterations: int = 60) -> tuple[np.ndarray, np.ndarray]:
+    """Maximum-likelihood Gumbel (location, scale) along the last axis, vectorised; NaN entries
+    are left out; fewer than 3 valid values, or all equal, give NaN.
+
+    The scale solves ``scale = mean(x) - sum(x w) / sum(w)``, ``w = exp(-(x - max x) / scale)``
+    (Newton steps from the moment estimate), and ``location = -scale ln(mean(exp(-x / scale)))``:
+    the same optimum as ``scipy.stats.gumbel_r.fit``, for many populations at once.
+    """
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        return _gumbel_fit(np.asarray(maxima, dtype=float), iterations)
+
+
+def _gumbel_fit(x: np.ndarray, iterations: int):
+    valid = np.isfinite(x)
+    count = valid.sum(axis=-1)
+    filled = np.where(valid, x, 0.0)
+    n = np.maximum(count, 1)
+    mean = filled.sum(axis=-1) / n
+    spread = np.sqrt(np.where(valid, (x - mean[..., None]) ** 2, 0.0).sum(axis=-1) / np.maximum(n - 1, 1))
+    top = np.where(valid, x, -np.inf).max(axis=-1)
+    degenerate = (count < 3) | ~(spread > 0)
+    scale = np.where(degenerate, 1.0, spread * math.sqrt(6.0) / math.pi)
+    centred = np.where(valid, x - top[..., None], 0.0)
+    for _ in range(iterations):
+        weight = np.where(valid, np.exp(-centred / scale[..., None]), 0.0)
+        s0 = weight.sum(axis=-1)
+        s1 = (weight * centred).sum(axis=-1)
+        s2 = (weight * centred**2).sum(axis=-1)
+        mean_centred = mean - top
+        residual = scale - mean_centred + s1 / s0
+        derivative = 1.0 + (s2 / s0 - (s1 / s0) ** 2) / scale**2
+        step = residual / derivative
+        scale = np.maximum(scale - step, 0.1 * scale)
+    weight = np.where(valid, np.exp(-centred / scale[..., None]), 0.0)
+    location = top - scale * np.log(weight.sum(axis=-1) / n)
+    location = np.where(degenerate, np.nan, location)
+    scale = np.where(degenerate, np.nan, scale)
+    return location, scale
+
+
+def state_location(location, scale, power):
+    """Location of the Gumbel law of the maximum over ``power`` independent windows."""
+    return np.asarray(location) + np.asarray(scale) * np.log(power)
+
+
+def exceedance(x, probability, location, scale, power=1.0) -> np.ndarray:
+    """``1 - F_LT(x)``: the probability that a random sea state's largest load exceeds ``x``.
+    Bins with a NaN fit count as if their load exceeds every ``x`` (the conservative bound)."""
+    x = np.asarray(x, dtype=float)
+    shifted = state_location(location, scale, power)
+    z = (x[..., None] - shifted) / scale
+    # -expm1(-exp(-z)) is the Gumbel survival function, accurate far in its tail.
+    survival = np.where(np.isfinite(z), -np.expm1(-np.exp(-np.clip(z, -700.0, 700.0))), 1.0)
+    return (np.asarray(probability) * survival).sum(axis=-1)
+
+
+def n_year_value(probability, location, scale, target, power=1.0, left_out=0.0) -> float:
+    """The load whose exceedance per sea state is ``target`` (probability per state); NaN when
+    the bins cannot reach it (their total is below it)."""
+    probability, location, scale = (np.asarray(a, dtype=float) for a in (probability, location, scale))
+    if not probability.sum() > target:
+        return math.nan
+    finite = np.isfinite(location) & np.isfinite(scale)
+    if not finite.any():
+        return math.nan
+    shifted = state_location(location[finite], scale[finite], power)
+    low = float(np.min(shifted - 5.0 * scale[finite]))
+    high = float(np.max(shifted + scale[finite] * (-math.log(target) + 40.0)))
+
+    def gap(x):
+        return math.log(max(exceedance(x, probability, location, scale, power), 1e-300)) - math.log(target)
+
+    if gap(low) < 0 or gap(high) > 0:
+        return math.nan
+    return float(scipy.optimize.brentq(gap, low, high, xtol=1e-10 * max(abs(high), 1.0), rtol=1e-13))
+
+
+def annual(per_state, states_per_year):
+    """Probability per year from the probability per sea state: 1 - (1 - p) ** n."""
+    return -np.expm1(states_per_year * np.log1p(-np.minimum(np.asarray(per_state, dtype=float), 1 - 1e-16)))
+
+
+def _per_bin(values: np.ndarray, bins: np.ndarray, n_bins: int) -> np.ndarray:
+    """(bin, seed) array of per-case values, NaN-padded, seeds in case order."""
+    counts = np.bincount(bins, minlength=n_bins)
+    table = np.full((n_bins, max(int(counts.max()), 1)), np.nan)
+    slot = np.zeros(n_bins, dtype=int)
+    for case, b in enumerate(bins):
+        table[b, slot[b]] = values[case]
+        slot[b] += 1
+    return table
+
+
+def connection_load(results: xr.Dataset) -> xr.DataArray:
+    """Largest magnitude of the restoring force at the connection per case and model (N): the
+    larger of |max| and |min| over the analysed window."""
+    return np.maximum(np.abs(results["restoring_force_max"]), np.abs(results["restoring_force_min"]))
+
+
+def long_term_analysis(
+    results: xr.Dataset,
+    bins: SeaStateBins,
+    return_periods=(1.0, 100.0),
+    n_bootstrap: int = 200,
+    confidence: float = 0.9,
+    seed: int = 0,
+    load_points: int = 200,
+) -> xr.Dataset:
+    """The long-term distribution of the connection load from a statistics-mode run whose cases
+    carry the coordinate ``bin`` (index into ``bins``); ``simulated_window`` (s) must be an
+    attribute of ``results`` (the duration analysed per case, after the spin-up).
+
+    Returns per model: the Gumbel fit of every bin, the exceedance curve per sea state and per
+    year against load, the N-year load per return period with a bootstrap interval over the
+    seeds of each bin, and each bin's share of the N-year exceedance.
+    """
+    n_bootstrap = check_integer("n_bootstrap", n_bootstrap, ge=0, le=100000)
+    confidence = check_number("confidence", confidence, gt=0, lt=1)
+    window = float(results.attrs["simulated_window"])
+    power = bins.state_duration * 3600.0 / window
+    states_per_year = HOURS_PER_YEAR / bins.state_duration
+    case_bins = results["bin"].values.astype(np.int64)
+    load = connection_load(results)
+    models = [str(m) for m in results["model"].values]
+    return_periods = np.asarray(return_periods, dtype=float)
+    targets = np.array([exceedance_probability(period, bins.state_duration) for period in return_periods])
+    n = bins.n_bins
+    simulated = np.bincount(case_bins, minlength=n) > 0
+    probability = np.where(simulated, bins.probability, 0.0)
+    not_simulated = float(bins.probability[~simulated].sum())
+    shape = (len(models), n)
+    location, scale, seeds = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(n, dtype=np.int64)
+    values_n_year = np.full((len(models), return_periods.size), np.nan)
+    low, high = np.full_like(values_n_year, np.nan), np.full_like(values_n_year, np.nan)
+    contribution = np.full((len(models), return_periods.size, n), np.nan)
+    bootstrap_location = np.full((len(models), n_bootstrap, n), np.nan)
+    bootstrap_scale = np.full_like(bootstrap_location, np.nan)
+    for m, model in enumerate(models):
+        maxima = _per_bin(load.sel(model=model).values, case_bins, n)
+        seeds = np.isfinite(maxima).sum(axis=1)
+        location[m], scale[m] = gumbel_fit(maxima)
+        for r, target in enumerate(targets):
+            value = n_year_value(probability, location[m], scale[m], target, power)
+            values_n_year[m, r] = value
+            if math.isfinite(value):
+                z = (value - state_location(location[m], scale[m], power)) / scale[m]
+                share = probability * np.where(np.isfinite(z), -np.expm1(-np.exp(-np.clip(z, -700, 700))), 1.0)
+                contribution[m, r] = share / share.sum()
+        if n_bootstrap:
+            # Each bin resamples its own seeds from its own stream, whatever the other bins hold.
+            resampled = np.empty((n_bootstrap,) + maxima.shape)
+            for b in range(n):
+                rng = np.random.default_rng([seed, b])
+                valid = maxima[b][np.isfinite(maxima[b])]
+                if valid.size:
+                    picks = rng.integers(0, valid.size, size=(n_bootstrap, valid.size))
+                    resampled[:, b, : valid.size] = valid[picks]
+                resampled[:, b, valid.size :] = np.nan
+            boot_location, boot_scale = gumbel_fit(resampled)
+            # A resample of a few seeds may repeat one value, which has no Gumbel fit; such a
+            # resample keeps the bin's own fit rather than the "exceeds everything" bound.
+            degenerate = ~np.isfinite(boot_location)
+            boot_location = np.where(degenerate, location[m], boot_location)
+            boot_scale = np.where(degenerate, scale[m], boot_scale)
+            bootstrap_location[m], bootstrap_scale[m] = boot_location, boot_scale
+            for r, target in enumerate(targets):
+                draws = np.array([n_year_value(probability, boot_location[k], boot_scale[k], target, power) for k in range(n_bootstrap)])
+                draws = draws[np.isfinite(draws)]
+                if draws.size:
+                    low[m, r], high[m, r] = np.quantile(draws, [(1 - confidence) / 2, (1 + confidence) / 2])
+    top = np.nanmax(values_n_year) if np.isfinite(values_n_year).any() else float(np.nanmax(load.values))
+    bottom = float(np.nanmin(load.values))
+    loads = np.linspace(bottom, 1.3 * top, load_points)
+    per_state = np.array([exceedance(loads, probability, location[m], scale[m], power) for m in range(len(models))])
+    band = np.full((2,) + per_state.shape, np.nan)
+    if n_bootstrap:
+        for m in range(len(models)):
+            draws = np.array([exceedance(loads, probability, bootstrap_location[m, k], bootstrap_scale[m, k], power) for k in range(n_bootstrap)])
+            band[:, m] = np.quantile(draws, [(1 - confidence) / 2, (1 + confidence) / 2], axis=0)
+    ds = xr.Dataset(
+        {
+            "bin_significant_height": ("bin", bins.significant_height),
+            "bin_zero_crossing_period": ("bin", bins.zero_crossing_period),
+            "bin_probability": ("bin", bins.probability),
+            "bin_seeds": ("bin", seeds),
+            "short_term_location": (("model", "bin"), location),
+            "short_term_scale": (("model", "bin"), scale),
+            "exceedance_per_state": (("model", "load"), per_state),
+            "exceedance_per_state_low": (("model", "load"), band[0]),
+            "exceedance_per_state_high": (("model", "load"), band[1]),
+            "annual_exceedance": (("model", "load"), annual(per_state, states_per_year)),
+            "annual_exceedance_low": (("model", "load"), annual(band[0], states_per_year)),
+            "annual_exceedance_high": (("model", "load"), annual(band[1], states_per_year)),
+            "n_year_load": (("model", "return_period"), values_n_year),
+            "n_year_load_low": (("model", "return_period"), low),
+            "n_year_load_high": (("model", "return_period"), high),
+            "exceedance_contribution": (("model", "return_period", "bin"), contribution),
+            "bootstrap_location": (("model", "bootstrap", "bin"), bootstrap_location),
+            "bootstrap_scale": (("model", "bootstrap", "bin"), bootstrap_scale),
+        },
+        coords={"model": models, "return_period": return_periods, "bin": np.arange(n), "load": loads, "bootstrap": np.arange(n_bootstrap)},
+    )
+    ds.attrs.update(
+        {
+            "method": "long-term",
+            "short_term_distribution": "Gumbel, maximum likelihood per bin",
+            "state_duration_hours": bins.state_duration,
+            "simulated_window_s": window,
+            "window_to_state_power": power,
+            "confidence": confidence,
+            "n_bootstrap": n_bootstrap,
+            "left_out_not_simulated": not_simulated,
+            **{f"left_out_{reason}": value for reason, value in bins.left_out.items()},
+        }
+    )
+    ds["n_year_load"].attrs["exceedance_probability_per_state"] = targets
+    return with_attributes(ds)
+
+
+def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9) -> xr.Dataset:
+    """Design loads by the contour method from a statistics-mode run whose cases carry the
+    coordinates ``contour_point`` and ``return_period``: per point and model, the Gumbel fit of
+    the maxima and its ``fractile`` for a sea state of ``state_duration`` hours; the design value
+    is the largest over the points of each return period."""
+    fractile = check_number("fractile", fractile, gt=0, lt=1)
+    window = float(results.attrs["simulated_window"])
+    power = float(state_duration) * 3600.0 / window
+    load = connection_load(results)
+    periods = np.unique(results["return_period"].values)
+    models = [str(m) for m in results["model"].values]
+    points = int(results["contour_point"].values.max()) + 1
+    location = np.full((len(models), periods.size, points), np.nan)
+    scale = np.full_like(location, np.nan)
+    hs = np.full((periods.size, points), np.nan)
+    tz = np.full_like(hs, np.nan)
+    for r, period in enumerate(periods):
+        cases = results["return_period"].values == period
+        index = results["contour_point"].values[cases].astype(np.int64)
+        hs[r, index] = results["significant_height"].values[cases]
+        tz[r, index] = results["zero_crossing_period"].values[cases]
+        for m, model in enumerate(models):
+            maxima = _per_bin(load.sel(model=model).values[cases], index, points)
+            location[m, r], scale[m, r] = gumbel_fit(maxima)
+    fractile_load = state_location(location, scale, power) - scale * np.log(-np.log(fractile))
+    design = np.nanmax(np.where(np.isfinite(fractile_load), fractile_load, -np.inf), axis=2)
+    design = np.where(np.isfinite(design), design, np.nan)
+    ds = xr.Dataset(
+        {
+            "significant_height": (("return_period", "contour_point"), hs),
+            "zero_crossing_period": (("return_period", "contour_point"), tz),
+            "short_term_location": (("model", "return_period", "contour_point"), location),
+            "short_term_scale": (("model", "return_period", "contour_point"), scale),
+            "fractile_load": (("model", "return_period", "contour_point"), fractile_load),
+            "design_load": (("model", "return_period"), design),
+        },
+        coords={"model": models, "return_period": periods, "contour_point": np.arange(points)},
+    )
+    ds.attrs.update({"method": "contour", "fractile": fractile, "state_duration_hours": float(state_duration), "simulated_window_s": window})
+    return with_attributes(ds)
+
+
+def failure_probability(
+    long_term: xr.Dataset, capacity_median=None, capacity_mean=None, capacity_cov=0.1, points: int = 2001
+) -> xr.Dataset:
+    """Annual probability of failure and reliability index per model for a lognormal capacity
+    (give its median or its mean, and its coefficient of variation), with their interval over
+    the bootstrap fits of :func:`long_term_analysis` (the seeds' sampling uncertainty)."""
+    capacity_cov = check_number("capacity_cov", capacity_cov, gt=0, le=3)
+    sigma = math.sqrt(math.log1p(capacity_cov**2))
+    if (capacity_median is None) == (capacity_mean is None):
+        raise SiteError("capacity", (capacity_median, capacity_mean), "given as a median or as a mean, one of them")
+    if capacity_mean is not None:
+        capacity_median = check_number("capacity_mean", capacity_mean, unit="N", gt=0) / math.exp(0.5 * sigma**2)
+    median = check_number("capacity_median", capacity_median, unit="N", gt=0)
+    states_per_year = HOURS_PER_YEAR / float(long_term.attrs["state_duration_hours"])
+    power = float(long_term.attrs["window_to_state_power"])
+    confidence = float(long_term.attrs["confidence"])
+    u = np.linspace(-8.0, 8.0, points)
+    capacities = median * np.exp(sigma * u)
+    weights = scipy.stats.norm.pdf(u)
+    weights /= weights.sum()
+    probability = long_term["bin_probability"].values * (long_term["bin_seeds"].values > 0)
+
+    def annual_failure(location, scale):
+        return float((weights * annual(exceedance(capacities, probability, location, scale, power), states_per_year)).sum())
+
+    def index(pf):
+        return float(-scipy.stats.norm.ppf(pf)) if 0 < pf < 1 else math.nan
+
+    result = {name: [] for name in ("pf", "pf_low", "pf_high", "beta", "beta_low", "beta_high")}
+    for model in long_term["model"].values:
+        pf = annual_failure(long_term["short_term_location"].sel(model=model).values, long_term["short_term_scale"].sel(model=model).values)
+        draws = np.array(
+            [
+                annual_failure(location, scale)
+                for location, scale in zip(
+                    long_term["bootstrap_location"].sel(model=model).values, long_term["bootstrap_scale"].sel(model=model).values
+                )
+            ]
+        )
+        low, high = np.quantile(draws, [(1 - confidence) / 2, (1 + confidence) / 2]) if draws.size else (math.nan, math.nan)
+        result["pf"].append(pf)
+        result["pf_low"].append(float(low))
+        result["pf_high"].append(float(high))
+        result["beta"].append(index(pf))
+        result["beta_low"].append(index(high))
+        result["beta_high"].append(index(low))
+    ds = xr.Dataset(
+        {
+            "annual_failure_probability": ("model", result["pf"]),
+            "annual_failure_probability_low": ("model", result["pf_low"]),
+            "annual_failure_probability_high": ("model", result["pf_high"]),
+            "reliability_index": ("model", result["beta"]),
+            "reliability_index_low": ("model", result["beta_low"]),
+            "reliability_index_high": ("model", result["beta_high"]),
+        },
+        coords={"model": long_term["model"].values},
+    )
+    ds.attrs.update({"capacity_median": median, "capacity_cov": capacity_cov, "capacity_distribution": "lognormal", "confidence": confidence})
+    return with_attributes(ds)
+
+
+# Cases ------------------------------------------------------------------------------------
+# The wave table's time step relative to the peak period: 0.5 s at Tp = 14 s, where the table's
+# interpolation error was measured (5e-4 of the Morison force's standard deviation), and the same
+# number of grid points per peak period in shorter seas.
+GRID_STEPS_PER_PEAK_PERIOD = 28.0
+
+
+def current_offset(case) -> float:
+    """The platform's static offset under the current alone (m): the current's drag on the hull
+    over the tethers' straight stiffness nT/L. Random-sea runs start there, so that the spin-up
+    need not wait for the platform's slow transient from zero offset to die out."""
+    rho = case.sea.water_density
+    drag = sum(0.5 * rho * e.drag_coefficient * e.area * float(case.current.speed(e.depth, case.keel_depth)) ** 2 for e in case.platform.elements)
+    return drag / case.tether.straight_stiffness()
+
+
+def sea_state_cases(base, significant_height, zero_crossing_period, seeds: int, sea_seed: int = 0, gamma=None, points=None, stride=None, skip: int = 0):
+    """JONSWAP cases of ``base`` for each (Hs, Tz) point, seeds ``skip..seeds-1`` of each.
+
+    Point p's seed r is the sea realization ``p * stride + r`` of ``sea_seed`` (``stride``
+    defaults to ``seeds``; ``points`` numbers the points, by default 0, 1, ...), so the points'
+    seas are independent and a point given more seeds later keeps the ones it had. Each case
+    starts at the current's static offset; the wave grid step keeps 28 steps per peak period
+    (0.5 s at most).
+
+    Returns the cases and their per-case coordinates: ``point``, ``significant_height``,
+    ``zero_crossing_period`` and ``peak_period`` (from Tz for the gamma used)."""
+    seeds = check_integer("seeds", seeds, ge=1, le=100000)
+    skip = check_integer("skip", skip, ge=0, le=seeds - 1)
+    stride = seeds if stride is None else check_integer("stride", stride, ge=seeds)
+    heights = np.atleast_1d(np.asarray(significant_height, dtype=float))
+    periods = np.atleast_1d(np.asarray(zero_crossing_period, dtype=float))
+    points = np.arange(heights.size) if points is None else np.asarray(points, dtype=np.int64)
+    offset = current_offset(base)
+    cases, point, peaks = [], [], []
+    for number, height, period in zip(points, heights, periods):
+        peak, resolved = peak_period(height, period, gamma)
+        step = min(0.5, peak / GRID_STEPS_PER_PEAK_PERIOD)
+        for realization in range(skip, seeds):
+            cases.append(
+                base.with_values(
+                    {
+                        "sea.spectrum": "jonswap",
+                        "sea.significant_height": float(height),
+                        "sea.peak_period": float(peak),
+                        "sea.gamma": float(resolved),
+                        "sea.seed": int(sea_seed),
+                        "sea.realization": int(number * stride + realization),
+                        "sea.wave_grid_step": float(step),
+                        "initial.surge": offset,
+                    }
+                )
+            )
+            point.append(number)
+            peaks.append(peak)
+    point = np.array(point, dtype=np.int64)
+    position = {int(p): i for i, p in enumerate(points)}
+    rows = np.array([position[int(p)] for p in point], dtype=np.int64)
+    coordinates = {
+        "point": point,
+        "significant_height": heights[rows] if rows.size else np.zeros(0),
+        "zero_crossing_period": periods[rows] if rows.size else np.zeros(0),
+        "peak_period": np.array(peaks),
+    }
+    return cases, coordinates
+
+
+def simulate_sea_states(cases, coordinates, window=3600.0, spinup=600.0, models=("curved", "straight"), **options) -> xr.Dataset:
+    """Statistics-mode runs of ``spinup + window`` seconds, the per-case coordinates attached and
+    ``simulated_window`` recorded (the analysed duration after the spin-up)."""
+    from ..simulation import simulate
+
+    window = check_number("window", window, unit="s", gt=0, le=1e6)
+    spinup = check_number("spinup", spinup, unit="s", ge=0, le=1e6)
+    ds = simulate(cases, duration=spinup + window, models=models, history_interval=options.pop("history_interval", 0.5), history=False, spinup=spinup, **options)
+    ds = ds.assign_coords({name: ("case", values) for name, values in coordinates.items()})
+    ds.attrs["simulated_window"] = window
+    return ds
+
+
+def important_bins(long_term: xr.Dataset, share: float = 0.99) -> np.ndarray:
+    """Bins that together make ``share`` of the exceedance of the longest return period's load,
+    for any model (the bins ranked by their share, largest first)."""
+    contribution = long_term["exceedance_contribution"].isel(return_period=-1).values
+    chosen = set()
+    for row in contribution:
+        if not np.isfinite(row).any():
+            continue
+        order = np.argsort(-np.nan_to_num(row, nan=0.0), kind="stable")
+        cumulative = np.cumsum(np.nan_to_num(row[order], nan=0.0))
+        chosen.update(order[: int(np.searchsorted(cumulative, share)) + 1].tolist())
+    return np.array(sorted(chosen), dtype=np.int64)
+
+
+def run_long_term(
+    base,
+    bins: SeaStateBins,
+    seeds: int = 10,
+    pilot_seeds: int = 3,
+    share: float = 0.99,
+    window: float = 3600.0,
+    spinup: float = 600.0,
+    return_periods=(1.0, 100.0),
+    models=("curved", "straight"),
+    n_bootstrap: int = 200,
+    sea_seed: int = 0,
+    progress=None,
+):
+    """The full long-term analysis of ``base`` over ``bins``: ``pilot_seeds`` random seas in every
+    bin, then ``seeds`` in the bins that make ``share`` of the longest return period's
+    exceedance (the rest keep their pilot seeds: together they carry at most ``1 - share`` of
+    it). Returns (the per-case results, the long-term Dataset)."""
+    seeds = check_integer("seeds", seeds, ge=3, le=100000)
+    pilot_seeds = check_integer("pilot_seeds", pilot_seeds, ge=3, le=seeds)
+    share = check_number("share", share, gt=0, le=1)
+    heights, periods = bins.significant_height, bins.zero_crossing_period
+    cases, coordinates = sea_state_cases(base, heights, periods, pilot_seeds, sea_seed, stride=seeds)
+    results = simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)
+    results = results.rename({"point": "bin"})
+    analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=0)
+    if seeds > pilot_seeds:
+        chosen = important_bins(analysis, share)
+        cases, coordinates = sea_state_cases(base, heights[chosen], periods[chosen], seeds, sea_seed, points=chosen, skip=pilot_seeds)
+        more = simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress).rename({"point": "bin"})
+        from ..dataset import concatenate_cases
+
+        results = concatenate_cases([results, more])
+        order = np.lexsort((results["sea_realization"].values, results["bin"].values))
+        results = results.isel(case=order).assign_coords(case=np.arange(results.sizes["case"]))
+    analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=n_bootstrap)
+    analysis.attrs.update({"pilot_seeds": pilot_seeds, "seeds": seeds, "share": share})
+    return results, analysis
