@@ -213,3 +213,97 @@ def site_contours(site, path, points=None) -> Path:
     axis.legend(fontsize=8, loc="upper left")
     figure.tight_layout()
     return _save(figure, path)
+
+
+def _model_colour(model: str) -> str:
+    return CURVED_COLOUR if model == "curved" else STRAIGHT_COLOUR
+
+
+def long_term_exceedance(analyses: dict, path, contours: dict | None = None) -> Path:
+    """Annual exceedance probability of the connection load against the load, curved and straight
+    with their bootstrap bands, one panel per entry of ``analyses`` (label -> long-term Dataset);
+    the N-year loads marked, and the contour method's design loads (label -> contour Dataset)."""
+    plt = _pyplot()
+    figure, axes = plt.subplots(1, len(analyses), figsize=(5.2 * len(analyses), 4.6), squeeze=False)
+    for axis, (label, analysis) in zip(axes[0], analyses.items()):
+        loads = analysis["load"].values / 1e6
+        for model in analysis.model.values:
+            colour = _model_colour(str(model))
+            one = analysis.sel(model=model)
+            axis.semilogy(loads, one.annual_exceedance, color=colour, label=f"{model}, long-term")
+            axis.fill_between(loads, one.annual_exceedance_low, one.annual_exceedance_high, color=colour, alpha=0.2, lw=0)
+            for period in analysis.return_period.values:
+                value = float(one.n_year_load.sel(return_period=period)) / 1e6
+                axis.plot(value, 1.0 / period, "o", color=colour, ms=5)
+            if contours and label in contours:
+                design = contours[label].design_load.sel(model=model)
+                for period in design.return_period.values:
+                    axis.axvline(float(design.sel(return_period=period)) / 1e6, color=colour, ls="--", lw=1.0)
+        for period in analysis.return_period.values:
+            axis.axhline(1.0 / period, color="0.5", lw=0.7, ls=":")
+            axis.annotate(f"{period:g} years", (loads[0], 1.0 / period), fontsize=7, va="bottom")
+        axis.set_ylim(1e-4, 1.5)
+        axis.set_xlabel("largest connection load in the period (MN, all tethers)")
+        axis.set_ylabel("annual exceedance probability")
+        axis.set_title(label, fontsize=9)
+        axis.grid(alpha=0.3, which="both")
+    axes[0][0].plot([], [], "k--", lw=1.0, label="contour method design load")
+    axes[0][0].legend(fontsize=7, loc="lower left")
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def exceedance_contributions(analysis, path, return_period: float | None = None) -> Path:
+    """Each sea-state bin's share of the N-year exceedance over Hs x Tz, one panel per model."""
+    plt = _pyplot()
+    from matplotlib.colors import LogNorm
+
+    return_period = float(analysis.return_period.values[-1]) if return_period is None else return_period
+    hs = np.unique(analysis.bin_significant_height.values)
+    tz = np.unique(analysis.bin_zero_crossing_period.values)
+
+    def edges(centres):
+        step = np.min(np.diff(centres)) if centres.size > 1 else 1.0
+        return np.append(centres - step / 2, centres[-1] + step / 2)
+
+    models = list(analysis.model.values)
+    figure, axes = plt.subplots(1, len(models), figsize=(5.2 * len(models), 4.4), squeeze=False)
+    for axis, model in zip(axes[0], models):
+        grid = np.full((hs.size, tz.size), np.nan)
+        share = analysis.exceedance_contribution.sel(model=model, return_period=return_period).values
+        rows = np.searchsorted(hs, analysis.bin_significant_height.values)
+        columns = np.searchsorted(tz, analysis.bin_zero_crossing_period.values)
+        grid[rows, columns] = np.where(share > 0, share, np.nan)
+        mesh = axis.pcolormesh(edges(tz), edges(hs), grid, norm=LogNorm(vmin=1e-4, vmax=1.0), cmap="magma_r", shading="flat")
+        axis.set_xlabel("zero-up-crossing period Tz (s)")
+        axis.set_ylabel("significant wave height Hs (m)")
+        axis.set_title(f"{model}: share of the {return_period:g}-year exceedance", fontsize=9)
+        axis.grid(alpha=0.3)
+        figure.colorbar(mesh, ax=axis, label="share of the exceedance")
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def contour_versus_long_term(summary, path) -> Path:
+    """N-year connection loads by the long-term analysis (with bootstrap intervals) and by the
+    contour method, curved and straight, for each configuration (``summary``: a Dataset with
+    ``n_year_load``, ``n_year_load_low``, ``n_year_load_high`` and ``design_load`` along
+    (configuration, model))."""
+    plt = _pyplot()
+    figure, axis = plt.subplots(figsize=(7.5, 4.5))
+    labels = [str(v) for v in summary.configuration.values]
+    x = np.arange(len(labels))
+    width = 0.2
+    for offset, model in zip((-1.5, 0.5), summary.model.values):
+        colour = _model_colour(str(model))
+        one = summary.sel(model=model)
+        value = one.n_year_load.values / 1e6
+        error = np.array([value - one.n_year_load_low.values / 1e6, one.n_year_load_high.values / 1e6 - value])
+        axis.bar(x + offset * width, value, width, yerr=error, color=colour, capsize=3, label=f"{model}, long-term")
+        axis.bar(x + (offset + 1) * width, one.design_load.values / 1e6, width, color=colour, alpha=0.45, hatch="//", label=f"{model}, contour")
+    axis.set_xticks(x, labels)
+    axis.set_ylabel("N-year connection load (MN, all tethers)")
+    axis.legend(fontsize=8)
+    axis.grid(alpha=0.3, axis="y")
+    figure.tight_layout()
+    return _save(figure, path)

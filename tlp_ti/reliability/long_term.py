@@ -220,7 +220,7 @@ def exceedance(x, probability, location, scale, power=1.0) -> np.ndarray:
     return (np.asarray(probability) * survival).sum(axis=-1)
 
 
-def n_year_value(probability, location, scale, target, power=1.0, left_out=0.0) -> float:
+def n_year_value(probability, location, scale, target, power=1.0) -> float:
     """The load whose exceedance per sea state is ``target`` (probability per state); NaN when
     the bins cannot reach it (their total is below it)."""
     probability, location, scale = (np.asarray(a, dtype=float) for a in (probability, location, scale))
@@ -617,4 +617,37 @@ def run_long_term(
         results = results.isel(case=order).assign_coords(case=np.arange(results.sizes["case"]))
     analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=n_bootstrap)
     analysis.attrs.update({"pilot_seeds": pilot_seeds, "seeds": seeds, "share": share})
+    return results, analysis
+
+
+def run_contour(
+    base,
+    joint: JointModel,
+    return_periods=(100.0,),
+    points: int = 6,
+    seeds: int = 10,
+    fractile: float = 0.9,
+    method: str = "iform",
+    window: float = 3600.0,
+    spinup: float = 600.0,
+    models=("curved", "straight"),
+    sea_seed: int = 1,
+    progress=None,
+):
+    """The contour method: ``points`` design sea states on each return period's contour (where
+    Hs is highest, :func:`site.design_points`), ``seeds`` random seas each. Returns (the per-case
+    results, the contour Dataset of :func:`contour_analysis`)."""
+    from ..dataset import concatenate_cases
+    from .site import contour, design_points
+
+    parts = []
+    for index, period in enumerate(np.atleast_1d(np.asarray(return_periods, dtype=float))):
+        chosen = design_points(contour(joint, period, method), points)
+        cases, coordinates = sea_state_cases(base, chosen[:, 0], chosen[:, 1], seeds, sea_seed, stride=seeds, points=index * points + np.arange(points))
+        ds = simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)
+        ds = ds.assign_coords(contour_point=("case", ds["point"].values - index * points), return_period=("case", np.full(ds.sizes["case"], period)))
+        parts.append(ds.drop_vars("point"))
+    results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
+    analysis = contour_analysis(results, joint.state_duration, fractile)
+    analysis.attrs.update({"contour_method": method, "seeds": seeds})
     return results, analysis
