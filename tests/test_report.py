@@ -158,26 +158,38 @@ def test_swept_keys_are_inferred_or_taken_as_given(results, tmp_path):
     assert "a single value, no figure" in constant["report"].read_text()
 
 
-def test_capacity_gives_gumbel_exceedance_probabilities(results, report):
+def test_extreme_loads_are_fitted_per_population_never_pooled(results, report):
+    """One Gumbel law per (tether length, peak period) and model, from that combination's valid
+    cases only; the sampled drag coefficient and the realizations vary within a population."""
     fit = extreme_load_fit(results, capacity=CAPACITY)
-    rows = {row[0]: row for row in _table(_section(report[1]["report"].read_text(), "## Extreme restoring force"))}
-    for model, (location, scale) in GUMBEL.items():
-        maxima = results.restoring_force_max.sel(model=model).values
-        maxima = maxima[np.isfinite(maxima) & (results.status.values == 0)]
-        fitted_location, fitted_scale = scipy.stats.gumbel_r.fit(maxima)
-        row = fit.sel(model=model)
-        assert int(row.valid_cases) == 15
-        assert float(row.gumbel_location) == pytest.approx(fitted_location, rel=1e-9)
-        assert float(row.gumbel_scale) == pytest.approx(fitted_scale, rel=1e-9)
-        expected = scipy.stats.gumbel_r.sf(CAPACITY, fitted_location, fitted_scale)
-        assert float(row.exceedance_probability) == pytest.approx(expected, rel=1e-9)
-        assert float(row.fractile_maximum) == pytest.approx(scipy.stats.gumbel_r.ppf(0.9, fitted_location, fitted_scale), rel=1e-9)
-        # 15 draws place the fit near the law they came from.
-        assert abs(fitted_location - location) < 2.0 * scale
-        assert rows[model][1] == "15"
-        assert float(rows[model][4]) == pytest.approx(fitted_location / 1e6, rel=1e-3)
-        assert float(rows[model][-1]) == pytest.approx(expected, rel=1e-5)
-    assert float(fit.exceedance_probability.sel(model="curved")) > float(fit.exceedance_probability.sel(model="straight"))
+    assert fit.sizes["population"] == 4
+    assert set(fit.coords) >= {"tether_length", "sea_peak_period"} and "tether_drag_coefficient" not in fit.coords
+    table = _table(_section(report[1]["report"].read_text(), "## Extreme restoring force"))
+    assert len(table) == 4 * 2
+    rows = {(row[0], row[1]): row for row in table}
+    for p in range(4):
+        length, period = float(fit.tether_length[p]), float(fit.sea_peak_period[p])
+        members = (results.tether_length.values == length) & (results.sea_peak_period.values == period) & (results.status.values == 0)
+        for model in GUMBEL:
+            maxima = results.restoring_force_max.sel(model=model).values[members]
+            fitted_location, fitted_scale = scipy.stats.gumbel_r.fit(maxima)
+            row = fit.sel(model=model, population=p)
+            assert int(row.valid_cases) == members.sum()
+            assert float(row.gumbel_location) == pytest.approx(fitted_location, rel=1e-9)
+            assert float(row.gumbel_scale) == pytest.approx(fitted_scale, rel=1e-9)
+            expected = scipy.stats.gumbel_r.sf(CAPACITY, fitted_location, fitted_scale)
+            assert float(row.exceedance_probability) == pytest.approx(expected, rel=1e-9)
+            assert float(row.fractile_maximum) == pytest.approx(scipy.stats.gumbel_r.ppf(0.9, fitted_location, fitted_scale), rel=1e-9)
+            cells = rows[(f"tether_length = {length:g}, sea_peak_period = {period:g}", model)]
+            assert cells[2] == str(members.sum())
+            assert float(cells[5]) == pytest.approx(fitted_location / 1e6, rel=1e-3)
+    # the diverged case's population has one valid case fewer
+    assert sorted(fit.valid_cases.sel(model="curved").values.tolist()) == [3, 4, 4, 4]
+
+
+def test_without_swept_parameters_the_realizations_are_one_population(results):
+    fit = extreme_load_fit(results, swept_keys=[])
+    assert fit.sizes["population"] == 1 and int(fit.valid_cases.sel(model="curved", population=0)) == 15
 
 
 def test_without_capacity_no_exceedance_column(results, tmp_path):

@@ -210,17 +210,40 @@ def response_by_key(results: xr.Dataset, key: str, confidence: float = 0.95, see
     return summary
 
 
-def extreme_load_fit(results: xr.Dataset, capacity=None, fractile: float = FRACTILE) -> xr.Dataset:
-    """One Gumbel law per model fitted to ``restoring_force_max`` of all valid cases
-    (:func:`tlp_ti.statistics.gumbel_extremes` along ``case``), with ``valid_cases`` per model."""
-    from ..analysis import statistics
+def populations(results: xr.Dataset, swept_keys=None) -> tuple[np.ndarray, xr.Dataset]:
+    """The populations of a campaign: its cases grouped by the values of the swept (gridded)
+    parameters, so that only realizations of the sea and sampled (uncertain) parameters vary
+    within one. Returns each case's population number and the populations' key values along
+    ``population``."""
+    keys = [key for key in _swept_keys(results, swept_keys) if not _is_sampled(results[key].values)]
+    labels = [tuple(results[key].values[i].item() for key in keys) for i in range(results.sizes["case"])]
+    unique = list(dict.fromkeys(labels))
+    index = np.array([unique.index(label) for label in labels], dtype=np.int64)
+    first = [labels.index(label) for label in unique]
+    coords = {key: ("population", results[key].values[first], dict(results[key].attrs)) for key in keys}
+    return index, xr.Dataset(coords=coords).assign_coords(population=np.arange(len(unique)))
+
+
+def extreme_load_fit(results: xr.Dataset, capacity=None, fractile: float = FRACTILE, swept_keys=None) -> xr.Dataset:
+    """A Gumbel law per population (see :func:`populations`) and model, fitted to
+    ``restoring_force_max`` of its valid cases (:func:`tlp_ti.analysis.statistics.gumbel_extremes`),
+    with ``valid_cases`` per population and model: cases of different tether lengths or sea
+    states are never pooled."""
+    from ..analysis import by_realization, statistics
 
     _check_results(results)
+    index, groups = populations(results, swept_keys)
     maxima = results["restoring_force_max"].where(results["status"] == 0)
-    maxima.attrs = dict(results["restoring_force_max"].attrs)
-    fit = statistics.gumbel_extremes(maxima, dim="case", capacity=capacity, fractile=fractile)
-    fit["valid_cases"] = np.isfinite(maxima).sum("case")
-    return fit
+    by_population = by_realization(maxima, index, groups.sizes["population"]).rename(combination="population", realization="member")
+    by_population.attrs = dict(results["restoring_force_max"].attrs)
+    fit = statistics.gumbel_extremes(by_population, dim="member", capacity=capacity, fractile=fractile)
+    fit["valid_cases"] = np.isfinite(by_population).sum("member")
+    return fit.assign_coords(groups.coords)
+
+
+def _population_label(fit: xr.Dataset, p: int) -> str:
+    keys = [name for name in fit.coords if fit[name].dims == ("population",) and name != "population"]
+    return ", ".join(f"{key} = {_number(fit[key].values[p].item())}" for key in keys) or "all cases"
 
 
 # ------------------------------------------------------------------------------------------------
@@ -324,48 +347,59 @@ def key_figure(results: xr.Dataset, key: str, path, confidence: float = 0.95, su
     return _save(figure, path)
 
 
+# Populations drawn in the extreme-load figure, one panel each; the table lists them all.
+FIGURE_POPULATIONS = 12
+
+
 def extreme_loads_figure(results: xr.Dataset, path, capacity=None, fit: xr.Dataset | None = None) -> Path:
-    """Empirical non-exceedance probability (Gringorten positions) of the largest restoring
-    force per case, and the Gumbel law fitted to all valid cases, per model."""
+    """Per population (one panel each, at most :data:`FIGURE_POPULATIONS`): the empirical
+    non-exceedance probability (Gringorten positions) of the largest restoring force of its valid
+    cases and the Gumbel law fitted to them, per model."""
     import scipy.stats
 
     plt = _pyplot()
     if fit is None:
         fit = extreme_load_fit(results, capacity=capacity)
+    index, _ = populations(results, [k for k in fit.coords if fit[k].dims == ("population",) and k != "population"] or [])
     units = results["restoring_force_max"].attrs.get("units")
     scale_factor, shown_units = _force_scale(units)
     maxima_all = results["restoring_force_max"].where(results["status"] == 0)
     models = [str(m) for m in maxima_all["model"].values]
-    samples = {m: np.sort(v[np.isfinite(v)]) for m, v in ((m, maxima_all.sel(model=m).values) for m in models)}
-    laws = {m: (float(fit["gumbel_location"].sel(model=m)), float(fit["gumbel_scale"].sel(model=m))) for m in models}
-    fitted = {m: bool(np.isfinite(laws[m][0]) and np.isfinite(laws[m][1])) for m in models}
-    # One grid for every law, wide enough for every sample and for both tails of every fit.
-    lows = [samples[m][0] for m in models if samples[m].size] + [laws[m][0] - 2.0 * laws[m][1] for m in models if fitted[m]]
-    highs = [samples[m][-1] for m in models if samples[m].size] + [laws[m][0] + 5.0 * laws[m][1] for m in models if fitted[m]]
-    grid = np.linspace(min(lows), max(highs), 300) if lows else np.array([])
-    figure, axis = plt.subplots(figsize=(7.5, 6.5))
-    for index, model in enumerate(models):
-        colour = _model_colour(model, index)
-        maxima = samples[model]
-        empirical = (np.arange(1, maxima.size + 1) - 0.44) / (maxima.size + 0.12)  # Gringorten positions
-        axis.plot(maxima * scale_factor, empirical, "o", color=colour, ms=4, label=f"{model}: cases (n = {maxima.size})")
-        location, scale = laws[model]
-        if not fitted[model]:
-            axis.plot([], [], color=colour, lw=1.2, label=f"{model}: no Gumbel fit (fewer than 3 distinct maxima)")
-            continue
-        text = f"{model}: Gumbel fit, mode {location * scale_factor:.3g} {shown_units}, scale {scale * scale_factor:.3g} {shown_units}"
-        if "exceedance_probability" in fit:
-            text += f", P(> capacity) = {float(fit['exceedance_probability'].sel(model=model)):.3g}"
-        axis.plot(grid * scale_factor, scipy.stats.gumbel_r.cdf(grid, location, scale), color=colour, lw=1.2, label=text)
-    if capacity is not None:
-        axis.axvline(float(capacity) * scale_factor, color="0.3", ls=":", lw=1.2, label=f"capacity {float(capacity) * scale_factor:.3g} {shown_units}")
-    axis.set_xlabel(f"largest horizontal tether force at the top connections per case ({shown_units})")
-    axis.set_ylabel("probability of non-exceedance")
-    axis.set_ylim(0.0, 1.0)
-    axis.grid(alpha=0.3)
-    # Below the axes: inside, the legend hides the tail points that matter most here.
-    axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, frameon=False)
-    axis.set_title("Extreme horizontal load at the tether-top connection, all valid cases pooled", fontsize=10)
+    n_populations = fit.sizes["population"]
+    shown = min(n_populations, FIGURE_POPULATIONS)
+    columns = min(shown, 3)
+    rows = int(math.ceil(shown / columns))
+    figure, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.9 * rows + 0.8), squeeze=False)
+    for p in range(shown):
+        axis = axes.flat[p]
+        members = index == p
+        samples = {m: np.sort(v[np.isfinite(v)]) for m, v in ((m, maxima_all.sel(model=m).values[members]) for m in models)}
+        laws = {m: (float(fit["gumbel_location"].sel(model=m, population=p)), float(fit["gumbel_scale"].sel(model=m, population=p))) for m in models}
+        fitted = {m: bool(np.isfinite(laws[m][0]) and np.isfinite(laws[m][1])) for m in models}
+        lows = [samples[m][0] for m in models if samples[m].size] + [laws[m][0] - 2.0 * laws[m][1] for m in models if fitted[m]]
+        highs = [samples[m][-1] for m in models if samples[m].size] + [laws[m][0] + 5.0 * laws[m][1] for m in models if fitted[m]]
+        grid = np.linspace(min(lows), max(highs), 300) if lows else np.array([])
+        for number, model in enumerate(models):
+            colour = _model_colour(model, number)
+            maxima = samples[model]
+            empirical = (np.arange(1, maxima.size + 1) - 0.44) / (maxima.size + 0.12)  # Gringorten positions
+            axis.plot(maxima * scale_factor, empirical, "o", color=colour, ms=4, label=f"{model} (n = {maxima.size})")
+            if fitted[model]:
+                location, scale = laws[model]
+                axis.plot(grid * scale_factor, scipy.stats.gumbel_r.cdf(grid, location, scale), color=colour, lw=1.2)
+        if capacity is not None:
+            axis.axvline(float(capacity) * scale_factor, color="0.3", ls=":", lw=1.2)
+        axis.set_title(_population_label(fit, p), fontsize=8)
+        axis.set_ylim(0.0, 1.0)
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=7, loc="lower right")
+        axis.set_xlabel(f"largest restoring force per case ({shown_units})", fontsize=8)
+        axis.set_ylabel("non-exceedance", fontsize=8)
+    for axis in list(axes.flat)[shown:]:
+        axis.set_visible(False)
+    more = f" (the first {shown} of {n_populations})" if shown < n_populations else ""
+    capacity_text = f"; dotted: capacity {float(capacity) * scale_factor:.3g} {shown_units}" if capacity is not None else ""
+    figure.suptitle(f"Extreme horizontal load at the tether-top connection: Gumbel fits per population{more}{capacity_text}", fontsize=10)
     figure.tight_layout()
     return _save(figure, path)
 
@@ -420,6 +454,7 @@ def _key_description(results: xr.Dataset, key: str) -> str:
 def _extreme_table(results: xr.Dataset, fit: xr.Dataset, capacity) -> list[str]:
     scale_factor, units = _force_scale(results["restoring_force_max"].attrs.get("units"))
     head = [
+        "population",
         "model",
         "valid cases",
         f"Gumbel location ({units})",
@@ -430,13 +465,14 @@ def _extreme_table(results: xr.Dataset, fit: xr.Dataset, capacity) -> list[str]:
     if capacity is not None:
         head.append(f"P(maximum > {_number(float(capacity) * scale_factor)} {units})")
     lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
-    for model in fit["model"].values:
-        row = fit.sel(model=model)
-        cells = [str(model), str(int(row["valid_cases"]))]
-        cells += [_number(float(row[name]) * scale_factor) for name in ("gumbel_location", "gumbel_scale", "most_probable_maximum", "fractile_maximum")]
-        if capacity is not None:
-            cells.append(_number(float(row["exceedance_probability"]), 6))
-        lines.append("| " + " | ".join(cells) + " |")
+    for p in range(fit.sizes["population"]):
+        for model in fit["model"].values:
+            row = fit.sel(model=model, population=p)
+            cells = [_population_label(fit, p), str(model), str(int(row["valid_cases"]))]
+            cells += [_number(float(row[name]) * scale_factor) for name in ("gumbel_location", "gumbel_scale", "most_probable_maximum", "fractile_maximum")]
+            if capacity is not None:
+                cells.append(_number(float(row["exceedance_probability"]), 6))
+            lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 
@@ -467,7 +503,7 @@ def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, con
             continue
         summaries[key] = response_by_key(results, key, confidence=confidence)
         paths[f"fig_{key}"] = key_figure(results, key, folder / f"fig_{key}.png", confidence=confidence, summary=summaries[key])
-    fit = extreme_load_fit(results, capacity=capacity)
+    fit = extreme_load_fit(results, capacity=capacity, swept_keys=keys)
     paths["fig_extreme_loads"] = extreme_loads_figure(results, folder / "fig_extreme_loads.png", capacity=capacity, fit=fit)
 
     status = results["status"].values
@@ -506,7 +542,8 @@ def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, con
         "",
         "## Extreme restoring force",
         "",
-        "Gumbel law of `restoring_force_max` per model, fitted to all valid cases.",
+        "Gumbel law of `restoring_force_max` per population and model, fitted to the valid cases of that population "
+        "(one combination of the swept parameters: only the sea's realizations and sampled parameters vary within it).",
         "",
         *_extreme_table(results, fit, capacity),
         "",
