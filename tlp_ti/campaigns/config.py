@@ -43,7 +43,7 @@ else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
 CASE_SECTIONS = ("platform", "tether", "sea", "current", "motion", "solver")
-SECTIONS = ("campaign",) + CASE_SECTIONS + ("output",)
+SECTIONS = ("campaign",) + CASE_SECTIONS + ("output", "site")
 CAMPAIGN_KEYS = ("name", "seed", "models", "duration", "spinup", "zip")
 OUTPUT_KEYS = ("history_interval", "spectral_interval")
 DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("median", "sigma")}
@@ -90,14 +90,30 @@ class Campaign:
     axes: list = field(default_factory=list)  # [(keys tuple, list of value tuples)]
     sampled: dict = field(default_factory=dict)  # dotted key -> distribution table
     realizations: int = 1
+    site: "SiteSection | None" = None
 
     @property
     def n_combinations(self) -> int:
         return math.prod(len(values) for _, values in self.axes)
 
     @property
+    def cases_per_combination(self) -> int:
+        return self.site.states.n_states * self.site.seeds if self.site else self.realizations
+
+    @property
     def n_cases(self) -> int:
-        return self.n_combinations * self.realizations
+        return self.n_combinations * self.cases_per_combination
+
+    @property
+    def population_keys(self) -> list[str]:
+        """Coordinates of the gridded swept parameters: one combination of them is one
+        population (the sea's realizations and the sampled parameters vary within it)."""
+        return [key.replace(".", "_") for group, _ in self.axes for key in group]
+
+    def site_coordinates(self, start: int, stop: int) -> dict:
+        """The site's per-case coordinates of cases [start, stop)."""
+        states = (np.arange(start, stop) % self.cases_per_combination) // self.site.seeds
+        return self.site.states.coordinates(states)
 
     @property
     def swept_keys(self) -> list[str]:
@@ -108,14 +124,16 @@ class Campaign:
 
     @property
     def identity(self) -> str:
-        """A digest of what the results depend on: the file's content and the run settings."""
-        return hashlib.sha256(self.text.encode()).hexdigest()
+        """A digest of what the results depend on: the file's content, the site's data and the
+        run settings."""
+        site = self.site.digest if self.site else ""
+        return hashlib.sha256((self.text + site).encode()).hexdigest()
 
     def case_values(self, index: int) -> tuple[dict, int]:
         """Dotted values and the sampling seed of case ``index`` (without building the Case)."""
         if not 0 <= index < self.n_cases:
             raise IndexError(index)
-        combination, realization = divmod(index, self.realizations)
+        combination, realization = divmod(index, self.cases_per_combination)
         values = dict(self.fixed)
         sizes = [len(v) for _, v in self.axes]
         for (keys, choices), position in zip(self.axes, np.unravel_index(combination, sizes) if sizes else ()):
@@ -124,7 +142,13 @@ class Campaign:
         rng = np.random.default_rng(seed)
         for key in sorted(self.sampled):
             values[key] = _draw(rng, self.sampled[key])
-        if values.get("sea.spectrum", "regular") != "regular" or "sea.realizations" in self.fixed:
+        if self.site:
+            # Sea state s, seed k: realization s * seeds + k, independent seas across the states.
+            state = realization // self.site.seeds
+            values.update(self.site.sea_values(state))
+            values["sea.seed"] = self.seed
+            values["sea.realization"] = realization
+        elif values.get("sea.spectrum", "regular") != "regular" or "sea.realizations" in self.fixed:
             values["sea.seed"] = self.seed
             values["sea.realization"] = realization
         values.pop("sea.realizations", None)
@@ -133,9 +157,109 @@ class Campaign:
     def case(self, index: int) -> tuple[Case, int]:
         values, seed = self.case_values(index)
         try:
-            return paper_case().with_values(values), seed
+            case = paper_case().with_values(values)
+            if self.site and "initial.surge" not in values:
+                from ..reliability.long_term import current_offset
+
+                case = case.with_values({"initial.surge": current_offset(case)})
+            return case, seed
         except ParameterError as error:
             raise CampaignError(self.file, error.key, f"must be {error.requirement}, got {error.value!r}") from None
+
+
+SITE_KEYS = (
+    "file",
+    "scatter",
+    "model",
+    "state_duration",
+    "return_periods",
+    "method",
+    "seeds",
+    "height_step",
+    "period_step",
+    "relative_left_out",
+    "contour_method",
+    "contour_points",
+    "gamma",
+)
+# Sea parameters a [site] section sets for every case.
+SITE_SEA_KEYS = ("sea.spectrum", "sea.significant_height", "sea.peak_period", "sea.gamma", "sea.wave_grid_step", "sea.realizations", "sea.realization", "sea.seed")
+
+
+@dataclass
+class SiteSection:
+    """A campaign's [site]: the sea states to simulate, with ``seeds`` random seas each."""
+
+    states: object  # reliability.long_term.SiteStates
+    seeds: int
+    record: object = None  # reliability.site.SeaStates, None for a scatter table
+    joint: object = None  # reliability.site.JointModel, None for a scatter table
+    digest: str = ""
+    settings: dict = field(default_factory=dict)
+
+    def sea_values(self, state: int) -> dict:
+        from ..reliability.long_term import GRID_STEPS_PER_PEAK_PERIOD
+
+        peak = float(self.states.peak_period[state])
+        return {
+            "sea.spectrum": "jonswap",
+            "sea.significant_height": float(self.states.significant_height[state]),
+            "sea.peak_period": peak,
+            "sea.gamma": float(self.states.gamma[state]),
+            "sea.wave_grid_step": min(0.5, peak / GRID_STEPS_PER_PEAK_PERIOD),
+        }
+
+
+def _parse_site(file: str, body, flat: dict) -> SiteSection:
+    from ..reliability import long_term, site
+
+    if not isinstance(body, dict):
+        raise CampaignError(file, "site", "must be a table ([site])")
+    for name in body:
+        if name not in SITE_KEYS:
+            close = difflib.get_close_matches(name, SITE_KEYS, n=1, cutoff=0.6)
+            raise CampaignError(file, f"site.{name}", "is not a known key" + (f" (did you mean site.{close[0]}?)" if close else ""))
+    for key in SITE_SEA_KEYS:
+        if key in flat:
+            raise CampaignError(file, key, "is set by the [site] section for every case: leave it out")
+    if ("file" in body) == ("scatter" in body):
+        raise CampaignError(file, "site", "needs one of site.file (a record of sea states) or site.scatter (a scatter table)")
+    folder = Path(file).parent
+    source = folder / str(body.get("file", body.get("scatter")))
+    method = body.get("method", "long-term")
+    seeds = body.get("seeds", 10)
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 3:
+        raise CampaignError(file, "site.seeds", f"must be an integer >= 3 (a Gumbel fit needs three maxima), got {seeds!r}")
+    periods = body.get("return_periods", [100.0])
+    if not isinstance(periods, list) or not periods:
+        raise CampaignError(file, "site.return_periods", f"must be a non-empty list of years, got {periods!r}")
+    try:
+        record = joint = bins = None
+        if "file" in body:
+            record = site.read_sea_states(source, body.get("state_duration"))
+            joint = site.fit_joint_model(record, body.get("model", "omae2020"))
+        else:
+            if "state_duration" not in body:
+                raise CampaignError(file, "site.state_duration", "must be given for a scatter table (e.g. \"3h\")")
+            bins = long_term.scatter_bins(site.read_scatter_table(source, body["state_duration"]))
+        states = long_term.plan_site_states(
+            joint,
+            bins,
+            method,
+            periods,
+            body.get("height_step", 0.5),
+            body.get("period_step", 0.5),
+            body.get("relative_left_out", 0.01),
+            body.get("contour_method", "iform"),
+            body.get("contour_points", 6),
+            body.get("gamma"),
+        )
+    except ParameterError as error:
+        key = error.key if error.key.startswith(("site", "sea")) else f"site.{error.key}"
+        raise CampaignError(file, key, f"must be {error.requirement}, got {error.value!r}") from None
+    digest = hashlib.sha256(source.read_bytes()).hexdigest()
+    settings = {k: body[k] for k in SITE_KEYS if k in body}
+    return SiteSection(states, seeds, record, joint, digest, settings | {"return_periods": [float(p) for p in periods]})
 
 
 def _draw(rng, table):
@@ -170,7 +294,10 @@ def load_campaign(path) -> Campaign:
 def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = None) -> Campaign:
     text = text if text is not None else json.dumps(document, sort_keys=True)
     flat: dict[str, object] = {}
+    site_body = document.get("site")
     for section, body in document.items():
+        if section == "site":
+            continue
         if section not in SECTIONS:
             raise CampaignError(file, section, "is not a section; sections are " + ", ".join(SECTIONS) + _did_you_mean(section))
         if not isinstance(body, dict):
@@ -268,6 +395,10 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
             campaign.fixed[key] = value
     if realizations > 1:
         campaign.fixed["sea.realizations"] = realizations
+    if site_body is not None:
+        if "sea.realizations" in campaign.fixed:
+            raise CampaignError(file, "sea.realizations", "is set by site.seeds in a [site] campaign: leave it out")
+        campaign.site = _parse_site(file, site_body, {**flat, **campaign.fixed})
     for index in range(campaign.n_cases):
         campaign.case(index)
     return campaign

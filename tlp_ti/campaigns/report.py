@@ -215,7 +215,10 @@ def populations(results: xr.Dataset, swept_keys=None) -> tuple[np.ndarray, xr.Da
     parameters, so that only realizations of the sea and sampled (uncertain) parameters vary
     within one. Returns each case's population number and the populations' key values along
     ``population``."""
-    keys = [key for key in _swept_keys(results, swept_keys) if not _is_sampled(results[key].values)]
+    if swept_keys is None and "population_keys" in results.attrs:
+        keys = [str(k) for k in np.atleast_1d(results.attrs["population_keys"]) if str(k)]
+    else:
+        keys = [key for key in _swept_keys(results, swept_keys) if not _is_sampled(results[key].values)]
     labels = [tuple(results[key].values[i].item() for key in keys) for i in range(results.sizes["case"])]
     unique = list(dict.fromkeys(labels))
     index = np.array([unique.index(label) for label in labels], dtype=np.int64)
@@ -496,6 +499,8 @@ def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, con
     if not folder.is_dir():
         raise FileNotFoundError(f"report folder {str(folder)!r} does not exist")
     keys = _swept_keys(results, swept_keys)
+    if "site_method" in results.coords:
+        return _site_report(results, folder, keys, capacity)
     paths: dict[str, Path] = {}
     summaries: dict[str, xr.Dataset] = {}
     for key in keys:
@@ -552,6 +557,106 @@ def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, con
     ]
     from ..dataset import atomic_output
 
+    report = folder / "report.md"
+    with atomic_output(report) as temporary:
+        Path(temporary).write_text("\n".join(lines), encoding="utf-8")
+    paths["report"] = report
+    return paths
+
+
+# ------------------------------------------------------------------------------------------------
+# site campaigns
+
+
+def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str, Path]:
+    """The report of a [site] campaign: per population, the long-term exceedance of the
+    connection load curved against straight with bootstrap bands, each bin's share of the N-year
+    exceedance, and the contour method beside it; the site's record and contours if the campaign
+    folder holds ``site.nc``."""
+    from ..dataset import atomic_output, open_results, write_netcdf
+    from ..plots import contour_versus_long_term, exceedance_contributions, long_term_exceedance, site_contours
+    from ..reliability.long_term import failure_probability, site_campaign_analysis
+
+    analysis = site_campaign_analysis(results)
+    paths: dict[str, Path] = {"site_analysis": write_netcdf(analysis, folder / "site_analysis.nc")}
+    labels = [_population_label(analysis, p) for p in range(analysis.sizes["population"])]
+    has_long_term = "n_year_load" in analysis
+    has_contour = "design_load" in analysis
+    if (folder / "site.nc").exists():
+        site = open_results(folder / "site.nc")
+        points = None
+        if has_contour:
+            first = analysis.isel(population=0)
+            points = np.column_stack([first.contour_significant_height.values.ravel(), first.contour_zero_crossing_period.values.ravel()])
+        paths["fig_site"] = site_contours(site, folder / "fig_site.png", points=points)
+    if has_long_term:
+        per_population = {label: analysis.isel(population=p) for p, label in enumerate(labels)}
+        paths["fig_long_term"] = long_term_exceedance(per_population, folder / "fig_long_term.png", per_population if has_contour else None)
+        for p, label in enumerate(labels[:FIGURE_POPULATIONS]):
+            paths[f"fig_contributions_{p}"] = exceedance_contributions(analysis.isel(population=p), folder / f"fig_contributions_{p}.png")
+    if has_long_term and has_contour:
+        longest = float(analysis.return_period.values[-1])
+        summary = xr.Dataset(
+            {
+                name: analysis[name].sel(return_period=longest, drop=True)
+                for name in ("n_year_load", "n_year_load_low", "n_year_load_high", "design_load")
+            }
+        ).rename(population="configuration").assign_coords(configuration=labels)
+        paths["fig_contour_vs_long_term"] = contour_versus_long_term(summary, folder / "fig_contour_vs_long_term.png")
+
+    status = results["status"].values
+    name = results.attrs.get("campaign_name")
+    state = float(results.attrs["state_duration_hours"])
+    lines = [f"# Campaign report: {name}" if name else "# Campaign report", ""]
+    lines += [
+        f"- cases: {status.size}; diverged: {int((status != 0).sum())}",
+        f"- sea states of {state:g} h; {int(results.attrs.get('site_seeds', 0))} random seas each, "
+        f"{float(results.attrs['simulated_window']):g} s analysed after the spin-up",
+        f"- populations (one combination of {', '.join(f'`{k}`' for k in analysis.attrs['population_keys']) or 'the gridded parameters'}): "
+        f"{analysis.sizes['population']}; every fit below uses the cases of one bin or contour point of one population",
+        "",
+    ]
+    lines += [_key_description(results, key) for key in keys if key not in ("significant_height", "zero_crossing_period")]
+    head = ["population", "model"]
+    periods = analysis.return_period.values
+    if has_long_term:
+        head += [f"{p:g}-year load, long-term (MN)" for p in periods]
+    if has_contour:
+        head += [f"{p:g}-year load, contour (MN)" for p in periods]
+    if has_long_term:
+        head.append("bin with the largest share (longest return period)")
+    if capacity is not None and has_long_term:
+        head.append(f"annual P_f, capacity {float(capacity) / 1e6:g} MN (CoV 10 %)")
+    lines += ["", "## N-year connection load", "", "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for p, label in enumerate(labels):
+        one = analysis.isel(population=p)
+        reliability = failure_probability(one, capacity_median=float(capacity), capacity_cov=0.1) if capacity is not None and has_long_term else None
+        for model in one.model.values:
+            cells = [label, str(model)]
+            if has_long_term:
+                for period in periods:
+                    row = one.sel(model=model, return_period=period)
+                    cells.append(f"{_number(float(row.n_year_load) / 1e6)} [{_number(float(row.n_year_load_low) / 1e6)}, {_number(float(row.n_year_load_high) / 1e6)}]")
+            if has_contour:
+                cells += [_number(float(one.design_load.sel(model=model, return_period=period)) / 1e6) for period in periods]
+            if has_long_term:
+                share = one.exceedance_contribution.sel(model=model, return_period=periods[-1]).values
+                if np.isfinite(share).any():
+                    where = int(np.nanargmax(share))
+                    cells.append(f"Hs {float(one.bin_significant_height[where]):.2f} m, Tz {float(one.bin_zero_crossing_period[where]):.2f} s ({share[where]:.0%})")
+                else:
+                    cells.append("n/a")
+            if reliability is not None:
+                cells.append(f"{float(reliability.annual_failure_probability.sel(model=model)):.2e}")
+            lines.append("| " + " | ".join(cells) + " |")
+    lines += [""]
+    lines += [f"![{key}]({path.name})" for key, path in paths.items() if key.startswith("fig_")]
+    lines += [
+        "",
+        "The long-term values are 90 % bootstrap intervals over the seeds of each bin; `site_analysis.nc` holds the bins' Gumbel "
+        "fits, the exceedance curves, the contributions and the contour method's fractile loads.",
+        "",
+    ]
     report = folder / "report.md"
     with atomic_output(report) as temporary:
         Path(temporary).write_text("\n".join(lines), encoding="utf-8")

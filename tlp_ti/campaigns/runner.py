@@ -19,6 +19,7 @@ from .config import Campaign, CampaignError
 STATISTICS_INTERVAL = 0.5
 MANIFEST = "manifest.json"
 RESULTS = "results.nc"
+SITE = "site.nc"
 CHUNKS = "chunks"
 
 
@@ -53,6 +54,18 @@ def run_chunk(campaign: Campaign, start: int, stop: int, threads: int | None = N
     ds = ds.merge(per_case[[name for name in per_case.data_vars if name not in ds]])
     ds = ds.assign_coords(case=np.arange(start, stop, dtype=np.int64), seed=("case", np.array([s for _, s in built], dtype=np.int64)))
     ds["seed"].attrs.update(attributes("seed"))
+    if campaign.site:
+        site = campaign.site
+        ds = ds.assign_coords({name: ("case", values, attributes(name)) for name, values in campaign.site_coordinates(start, stop).items()})
+        ds.attrs.update(
+            {
+                "simulated_window": campaign.duration - campaign.spinup,
+                "state_duration_hours": site.states.state_duration,
+                "site_return_periods": np.asarray(site.settings["return_periods"], dtype=float),
+                "site_seeds": site.seeds,
+                **site.states.attrs,
+            }
+        )
     return ds.load()
 
 
@@ -83,7 +96,7 @@ def _prepare_folder(folder: Path, campaign: Campaign, chunk_size: int, fresh: bo
     manifest = read_manifest(folder)
     if manifest is not None and fresh:
         shutil.rmtree(folder / CHUNKS, ignore_errors=True)
-        for name in (MANIFEST, RESULTS):
+        for name in (MANIFEST, RESULTS, SITE):
             (folder / name).unlink(missing_ok=True)
         manifest = None
     if manifest is not None:
@@ -122,7 +135,9 @@ def _pending(folder: Path, manifest: dict) -> list[int]:
 def _finish_chunk(folder: Path, manifest: dict, index: int, ds, campaign: Campaign):
     from ..dataset import write_netcdf
 
-    ds.attrs.update({"campaign_name": campaign.name, "swept_keys": _coordinate_names(campaign.swept_keys)})
+    ds.attrs.update(
+        {"campaign_name": campaign.name, "swept_keys": _coordinate_names(campaign.swept_keys), "population_keys": campaign.population_keys}
+    )
     write_netcdf(ds, folder / manifest["chunks"][index]["file"])
     manifest["chunks"][index]["done"] = True
     _atomic_json(folder / MANIFEST, manifest)
@@ -157,6 +172,12 @@ def run_campaign(
         raise CampaignError(campaign.file, "--workers", f"must be an integer >= 1, got {workers!r}")
     runner = chunk_runner or run_chunk
     manifest = _prepare_folder(folder, campaign, chunk_size, fresh)
+    if campaign.site and campaign.site.joint is not None and not (folder / SITE).exists():
+        from ..dataset import write_netcdf
+        from ..reliability.site import site_dataset
+
+        periods = campaign.site.settings["return_periods"]
+        write_netcdf(site_dataset(campaign.site.record, campaign.site.joint, periods, campaign.site.settings.get("contour_method", "iform")), folder / SITE)
     pending = _pending(folder, manifest)
     done_cases = campaign.n_cases - sum(manifest["chunks"][i]["stop"] - manifest["chunks"][i]["start"] for i in pending)
     bar = tqdm(total=campaign.n_cases, initial=done_cases, unit="case", disable=not progress, desc=campaign.name, smoothing=0.1)

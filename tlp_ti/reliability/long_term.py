@@ -39,7 +39,7 @@ import scipy.stats
 import xarray as xr
 
 from ..dataset import with_attributes
-from ..errors import check_integer, check_number
+from ..errors import check_choice, check_integer, check_number
 from .site import HOURS_PER_YEAR, JointModel, ScatterTable, SiteError, exceedance_probability, peak_period
 
 EULER_GAMMA = 0.5772156649015329
@@ -271,6 +271,7 @@ def long_term_analysis(
     confidence: float = 0.9,
     seed: int = 0,
     load_points: int = 200,
+    loads=None,
 ) -> xr.Dataset:
     """The long-term distribution of the connection load from a statistics-mode run whose cases
     carry the coordinate ``bin`` (index into ``bins``); ``simulated_window`` (s) must be an
@@ -334,9 +335,10 @@ def long_term_analysis(
                 draws = draws[np.isfinite(draws)]
                 if draws.size:
                     low[m, r], high[m, r] = np.quantile(draws, [(1 - confidence) / 2, (1 + confidence) / 2])
-    top = np.nanmax(values_n_year) if np.isfinite(values_n_year).any() else float(np.nanmax(load.values))
-    bottom = float(np.nanmin(load.values))
-    loads = np.linspace(bottom, 1.3 * top, load_points)
+    if loads is None:
+        top = np.nanmax(values_n_year) if np.isfinite(values_n_year).any() else float(np.nanmax(load.values))
+        loads = np.linspace(float(np.nanmin(load.values)), 1.3 * top, load_points)
+    loads = np.asarray(loads, dtype=float)
     per_state = np.array([exceedance(loads, probability, location[m], scale[m], power) for m in range(len(models))])
     band = np.full((2,) + per_state.shape, np.nan)
     if n_bootstrap:
@@ -651,3 +653,154 @@ def run_contour(
     analysis = contour_analysis(results, joint.state_duration, fractile)
     analysis.attrs.update({"contour_method": method, "seeds": seeds})
     return results, analysis
+
+
+SITE_METHODS = ("long-term", "contour", "both")
+
+
+@dataclass
+class SiteStates:
+    """The sea states a site campaign simulates: the long-term bins and/or the contour points,
+    each with its coordinates (``bin`` / ``contour_point`` are -1 where they do not apply)."""
+
+    method: np.ndarray  # "long-term" or "contour" per state
+    bin: np.ndarray
+    contour_point: np.ndarray
+    return_period: np.ndarray  # years, NaN for bins
+    significant_height: np.ndarray
+    zero_crossing_period: np.ndarray
+    peak_period: np.ndarray
+    gamma: np.ndarray
+    probability: np.ndarray  # per sea state, NaN for contour points
+    state_duration: float
+    attrs: dict = field(default_factory=dict)
+
+    @property
+    def n_states(self) -> int:
+        return int(self.significant_height.size)
+
+    def coordinates(self, states: np.ndarray) -> dict:
+        """Per-case coordinates for cases of the given state numbers."""
+        return {
+            "site_method": self.method[states],
+            "bin": self.bin[states],
+            "contour_point": self.contour_point[states],
+            "return_period": self.return_period[states],
+            "significant_height": self.significant_height[states],
+            "zero_crossing_period": self.zero_crossing_period[states],
+            "bin_probability": self.probability[states],
+        }
+
+
+def plan_site_states(
+    joint: JointModel | None = None,
+    bins: SeaStateBins | None = None,
+    method: str = "long-term",
+    return_periods=(100.0,),
+    height_step=0.5,
+    period_step=0.5,
+    relative_left_out=0.01,
+    contour_method: str = "iform",
+    contour_points: int = 6,
+    gamma=None,
+) -> SiteStates:
+    """The sea states of a site campaign: the bins of the joint model (or the given ``bins`` of a
+    scatter table) for the long-term analysis, the design points of each return period's contour
+    for the contour method, or both."""
+    from .site import contour, design_points
+
+    check_choice("site.method", method, SITE_METHODS)
+    periods = np.atleast_1d(np.asarray(return_periods, dtype=float))
+    parts = []
+    attrs = {}
+    if method in ("long-term", "both"):
+        if bins is None:
+            bins = discretise(joint, float(periods.max()), height_step, period_step, relative_left_out)
+        n = bins.n_bins
+        parts.append(("long-term", np.arange(n), np.full(n, -1), np.full(n, np.nan), bins.significant_height, bins.zero_crossing_period, bins.probability))
+        attrs.update({f"left_out_{reason}": value for reason, value in bins.left_out.items()})
+    if method in ("contour", "both"):
+        if joint is None:
+            raise SiteError("site.method", method, "'long-term' for a scatter table (a contour needs a fitted joint model)")
+        for period in periods:
+            chosen = design_points(contour(joint, period, contour_method), contour_points)
+            k = chosen.shape[0]
+            parts.append(("contour", np.full(k, -1), np.arange(k), np.full(k, period), chosen[:, 0], chosen[:, 1], np.full(k, np.nan)))
+        attrs["contour_method"] = contour_method
+    method_column = np.concatenate([np.full(len(p[1]), p[0], dtype=object) for p in parts]).astype(str)
+    columns = [np.concatenate([p[i] for p in parts]) for i in range(1, 7)]
+    peaks = [peak_period(h, t, gamma) for h, t in zip(columns[3], columns[4])]
+    state_duration = bins.state_duration if bins is not None else joint.state_duration
+    return SiteStates(
+        method_column,
+        columns[0].astype(np.int64),
+        columns[1].astype(np.int64),
+        columns[2].astype(float),
+        columns[3].astype(float),
+        columns[4].astype(float),
+        np.array([p[0] for p in peaks]),
+        np.array([p[1] for p in peaks]),
+        columns[5].astype(float),
+        state_duration,
+        attrs,
+    )
+
+
+def bins_from_results(results: xr.Dataset) -> SeaStateBins:
+    """The long-term bins a site campaign's results were run over, from their case coordinates
+    (every bin with at least one case) and the attributes that state what was left out."""
+    long_term_cases = results["site_method"].values == "long-term"
+    numbers = results["bin"].values[long_term_cases]
+    unique, first = np.unique(numbers, return_index=True)
+    hs = results["significant_height"].values[long_term_cases][first]
+    tz = results["zero_crossing_period"].values[long_term_cases][first]
+    probability = results["bin_probability"].values[long_term_cases][first]
+    size = int(unique.max()) + 1 if unique.size else 0
+    full = {name: np.full(size, fill) for name, fill in (("hs", np.nan), ("tz", np.nan), ("p", 0.0))}
+    full["hs"][unique], full["tz"][unique], full["p"][unique] = hs, tz, probability
+    left_out = {key[len("left_out_") :]: float(value) for key, value in results.attrs.items() if key.startswith("left_out_")}
+    return SeaStateBins(full["hs"], full["tz"], full["p"], np.array([]), np.array([]), float(results.attrs["state_duration_hours"]), left_out)
+
+
+def site_campaign_analysis(results: xr.Dataset, n_bootstrap: int = 200, confidence: float = 0.9, fractile: float = 0.9, seed: int = 0) -> xr.Dataset:
+    """A site campaign's results -> per population (one combination of the gridded swept
+    parameters, attribute ``population_keys``): the long-term analysis of its bins and the
+    contour method at its contour points, along ``population``."""
+    keys = [str(k) for k in np.atleast_1d(results.attrs.get("population_keys", [])) if str(k)]
+    labels = [tuple(results[k].values[i].item() for k in keys) for i in range(results.sizes["case"])]
+    unique = list(dict.fromkeys(labels))
+    long_term_periods = np.atleast_1d(np.asarray(results.attrs["site_return_periods"], dtype=float))
+    # One load axis for every population, so that their exceedance curves share it.
+    observed = connection_load(results).values
+    loads = np.linspace(float(np.nanmin(observed)), 1.6 * float(np.nanmax(observed)), 200)
+    parts = []
+    for label in unique:
+        members = np.array([lab == label for lab in labels])
+        population = results.isel(case=np.flatnonzero(members))
+        pieces = []
+        in_long_term = population["site_method"].values == "long-term"
+        if in_long_term.any():
+            subset = population.isel(case=np.flatnonzero(in_long_term))
+            bins = bins_from_results(subset)
+            analysis = long_term_analysis(subset, bins, long_term_periods, n_bootstrap=n_bootstrap, confidence=confidence, seed=seed, loads=loads)
+            pieces.append(analysis)
+        in_contour = population["site_method"].values == "contour"
+        if in_contour.any():
+            contour = contour_analysis(population.isel(case=np.flatnonzero(in_contour)), float(results.attrs["state_duration_hours"]), fractile)
+            pieces.append(
+                contour.rename(
+                    {
+                        "significant_height": "contour_significant_height",
+                        "zero_crossing_period": "contour_zero_crossing_period",
+                        "short_term_location": "contour_location",
+                        "short_term_scale": "contour_scale",
+                    }
+                )
+            )
+        part = xr.merge(pieces, join="outer", compat="override", combine_attrs="override")
+        parts.append(part.expand_dims(population=[len(parts)]).assign_coords({k: ("population", [v]) for k, v in zip(keys, label)}))
+    combined = xr.concat(parts, dim="population", join="outer", combine_attrs="override")
+    combined.attrs.update({"method": "site campaign", "population_keys": keys})
+    for key in keys:
+        combined[key].attrs = dict(results[key].attrs)
+    return combined
