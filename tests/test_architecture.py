@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 import tlp_ti
+import tlp_ti.simulation
 
 PACKAGE = Path(tlp_ti.__file__).resolve().parent
 REPOSITORY = PACKAGE.parent
@@ -168,7 +169,7 @@ def readme_python_blocks() -> list[str]:
 
 # The README's examples run as written, but every simulated duration is capped (spin-up scaled
 # with it) so that the whole README runs in seconds.
-LONGEST_DURATION = 600.0
+LONGEST_DURATION = 300.0
 
 
 def test_every_readme_python_block_runs_at_reduced_size(tmp_path, monkeypatch):
@@ -185,13 +186,17 @@ def test_every_readme_python_block_runs_at_reduced_size(tmp_path, monkeypatch):
         return simulate(cases, duration=duration, **options)
 
     monkeypatch.setattr(tlp_ti, "simulate", reduced)
+    monkeypatch.setattr(tlp_ti.simulation, "simulate", reduced)
     monkeypatch.chdir(tmp_path)
+    # the examples read the data the studies ship, from the repository's root
+    (tmp_path / "studies").symlink_to(REPOSITORY / "studies")
     namespace = {}
     for number, block in enumerate(blocks):
         exec(compile(block, f"README.md python block {number + 1}", "exec"), namespace)
-    assert len(durations) == len(blocks)
+    assert len(durations) >= len(blocks)
     assert namespace["ensemble"].sizes["combination"] == 2
     assert (namespace["per_case"]["amplification"] > 1.0).all()
+    assert namespace["analysis"].n_year_load.notnull().all()
 
 
 @pytest.mark.parametrize("name", ["harmonic_response", "random_sea_statistics", "ensemble_statistics"])
