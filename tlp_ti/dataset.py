@@ -201,6 +201,14 @@ VARIABLES: dict[str, dict] = {
         "units": "1",
         "long_name": "rainflow cycles of the horizontal force per tether T dy/dz(L) per range bin (half cycles count 0.5)",
     },
+    "top_slope_range_sum": {
+        "units": "rad",
+        "long_name": "sum of the top-slope ranges of the cycles in each range bin (half cycles weighted 0.5); over top_slope_cycles: their mean",
+    },
+    "tether_force_range_sum": {
+        "units": "N",
+        "long_name": "sum of the per-tether force ranges of the cycles in each range bin (half cycles weighted 0.5)",
+    },
     "full_cycles": {"units": "1", "long_name": "number of full rainflow cycles of the top slope in the counted record"},
     "half_cycles": {"units": "1", "long_name": "number of rainflow half cycles of the top slope in the counted record"},
     "top_slope_equivalent_range": {
@@ -210,6 +218,12 @@ VARIABLES: dict[str, dict] = {
     "tether_force_equivalent_range": {
         "units": "N",
         "long_name": "damage-equivalent range of the horizontal force per tether (sum n S^m / N_ref)^(1/m)",
+    },
+    "fatigue_damage": {"units": "1", "long_name": "Miner's sum of the top connection over the counted record (S-N curve in the attributes)"},
+    "fatigue_damage_per_year": {"units": "a-1", "long_name": "Miner's sum of the top connection per year of the counted sea state"},
+    "stress_equivalent_range": {
+        "units": "MPa",
+        "long_name": "damage-equivalent hot-spot stress range at the top connection (sum n S^m / N_ref)^(1/m)",
     },
     # per-element hull description
     "element_x": {"units": "m", "long_name": "Morison element position along the surge direction"},
@@ -441,8 +455,9 @@ def _cycle_variables(raw, tension) -> tuple[dict, dict]:
         centres[0], centres[-1] = edges[1] / 2.0, edges[-2]
         coords[f"{name}_range"] = centres
         coords[f"{name}_range_bounds"] = ((f"{name}_range", "range_bound"), np.stack([edges[:-1], edges[1:]], axis=1))
-        counts = cycles.histograms[:, index].reshape(n_cases, n_models, -1)
-        data[f"{name}_cycles"] = (("case", "model", f"{name}_range"), np.where(bad[..., None], np.nan, counts))
+        dims = ("case", "model", f"{name}_range")
+        for variable, values in ((f"{name}_cycles", cycles.histograms[:, index]), (f"{name}_range_sum", cycles.histograms[:, 2 + index])):
+            data[variable] = (dims, np.where(bad[..., None], np.nan, values.reshape(n_cases, n_models, -1)))
     for name, values in (("full_cycles", cycles.full_cycles), ("half_cycles", cycles.half_cycles)):
         data[name] = (("case", "model"), np.where(bad, np.nan, values.reshape(n_cases, n_models)))
     exponents = cycles.exponents

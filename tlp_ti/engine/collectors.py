@@ -151,7 +151,9 @@ class CycleCollector:
         self.exponents = np.array(counting.wohler_exponents)
         self.keep_reversals = keep_reversals
         self.reversals = [[] for _ in range(packed.n_rows)] if keep_reversals else None
-        self.histograms = None  # (row, quantity (slope, force), bin) cycles, half cycles as 0.5
+        # (row, 4, bin): cycles of the slope and of the force (half cycles 0.5), then the sums of
+        # their ranges (half cycles weighted 0.5)
+        self.histograms = None
         self.moments = None  # (row, exponent) sum n S^m of the slope ranges
         self.full_cycles = None
         self.half_cycles = None

@@ -423,10 +423,14 @@ def range_bin(edges: ti.template(), quantity, n_bins, value):
 
 @ti.func
 def add_cycle(histograms: ti.template(), moments: ti.template(), totals: ti.template(), edges: ti.template(), exponents: ti.template(), row, n_bins, n_exponents, tension, value_range, weight):
+    # per bin: the cycles and the sum of their ranges, whose mean stands for the bin's cycles
     slope_bin = range_bin(edges, 0, n_bins, value_range)
     histograms[row, 0, slope_bin] = histograms[row, 0, slope_bin] + weight
-    force_bin = range_bin(edges, 1, n_bins, tension * value_range)
+    histograms[row, 2, slope_bin] = histograms[row, 2, slope_bin] + weight * value_range
+    force_range = tension * value_range
+    force_bin = range_bin(edges, 1, n_bins, force_range)
     histograms[row, 1, force_bin] = histograms[row, 1, force_bin] + weight
+    histograms[row, 3, force_bin] = histograms[row, 3, force_bin] + weight * force_range
     for e in range(n_exponents):
         moments[row, e] = moments[row, e] + weight * ti.pow(value_range, exponents[e])
     if weight == 1.0:

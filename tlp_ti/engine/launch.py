@@ -112,7 +112,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         "residue": (ti_float, (rows, sizes["residue"])),
         "residue_size": (ti.i32, (rows,)),
         "range_edges": (ti_float, (2, sizes["bins"] + 1)),
-        "histograms": (ti_float, (rows, 2, sizes["bins"])),
+        "histograms": (ti_float, (rows, 4, sizes["bins"])),
         "moments": (ti_float, (rows, sizes["exponents"])),
         "exponents": (ti_float, (sizes["exponents"],)),
         "cycle_totals": (ti_float, (rows, 3)),
