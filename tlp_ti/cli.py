@@ -79,6 +79,13 @@ def _parser() -> argparse.ArgumentParser:
     report = commands.add_parser("report", help="figures and a markdown summary of a finished campaign")
     report.add_argument("folder")
     report.add_argument("--capacity", type=float, help="connection capacity (N) for exceedance probabilities")
+
+    fatigue = commands.add_parser("fatigue", help="Miner's sum of the top connection from a results file with cycle counts")
+    fatigue.add_argument("file", help="NetCDF file of simulate(..., fatigue=True) or a campaign's results.nc")
+    fatigue.add_argument("-o", "--output", required=True, help="NetCDF file to write (fatigue_damage per case and model)")
+    fatigue.add_argument("--curve", default="DNV-D-seawater-cp", help="S-N preset (e.g. DNV-D-air, DNV-F-seawater-cp)")
+    fatigue.add_argument("--stress-per-newton", type=float, default=0.0, help="hot-spot stress per newton of horizontal force per tether (MPa/N)")
+    fatigue.add_argument("--stress-per-radian", type=float, default=0.0, help="hot-spot stress per radian of rotation (MPa/rad)")
     return parser
 
 
@@ -161,12 +168,24 @@ def report_command(args) -> int:
     return 0
 
 
+def fatigue_command(args) -> int:
+    from .dataset import open_results, write_netcdf
+    from .reliability.fatigue import fatigue_damage, sn_curve
+
+    curve = sn_curve(args.curve)
+    if not Path(args.file).exists():
+        raise FileNotFoundError(f"{args.file} not found")
+    damage = fatigue_damage(open_results(args.file), curve, stress_per_radian=args.stress_per_radian, stress_per_newton=args.stress_per_newton)
+    print(f"wrote {write_netcdf(damage, args.output)}")
+    return 0
+
+
 def main(argv=None) -> int:
     from .campaigns.config import CampaignError
 
     parser = _parser()
     args = parser.parse_args(argv)
-    commands = {"paper": run_paper, "run": run_campaign_command, "status": status_command, "report": report_command}
+    commands = {"paper": run_paper, "run": run_campaign_command, "status": status_command, "report": report_command, "fatigue": fatigue_command}
     try:
         return commands[args.command](args)
     except (ParameterError, CampaignError) as error:

@@ -84,8 +84,8 @@ class StatisticsCollector:
 
 
 # Range bins of the cycle histograms: log-spaced, RANGE_BINS_PER_DECADE per decade between the
-# limits, plus one bin below (down to 0) and one above (up to inf). 20 per decade keep the damage
-# of a smooth range distribution within ~1.5 % at m = 5 (bin-centre rule; see reliability.fatigue).
+# limits, plus one bin below (down to 0) and one above (up to inf). With the sum of the ranges in
+# each bin, 20 per decade keep the damage from the bins within ~1 % at m = 5 (reliability.fatigue).
 RANGE_BINS_PER_DECADE = 20
 SLOPE_RANGE_LIMITS = (1.0e-8, 1.0)  # rad: below, a cycle's damage is nil; above, the row has diverged
 FORCE_RANGE_LIMITS = (1.0, 1.0e8)  # N per tether

@@ -184,8 +184,9 @@ def fatigue_damage(ds: xr.Dataset, curve="DNV-D-seawater-cp", stress_per_radian:
 
     Stress range S = (stress_per_radian + stress_per_newton T) x top-slope range (MPa). A one-slope
     curve whose m was counted gets the exact sum sum n S^m; any other curve is summed over the
-    histogram's range bins, each bin's cycles at their mean range (20 bins per decade: the
-    spread within a bin leaves at most ~1 % at m = 5)."""
+    histogram's range bins, each bin's cycles at their mean range: with 20 bins per decade the
+    spread within a bin under-states the damage by about 1 % at m = 5 (measured up to 1.05 %
+    on 10-minute records; the bound for cycles spread evenly across every bin is 1.1 %)."""
     if "top_slope_cycles" not in ds:
         raise ParameterError("fatigue", "a Dataset without cycle counts", "a Dataset from simulate(..., fatigue=True)")
     curve = sn_curve(curve)
