@@ -127,3 +127,18 @@ def test_kernels_stay_in_bounds_under_taichi_debug_mode():
     ]
     ds = tlp_ti.simulate(cases, duration=5.0, models=["curved", "straight", "prescribed"], snapshot_times=[0.0, 2.5, 5.0])
     np.testing.assert_array_equal(checked, ds.surge.values)
+
+
+def test_results_do_not_depend_on_where_a_run_is_cut_into_launches(monkeypatch):
+    from tlp_ti.engine import launch
+
+    cases = [tlp_ti.paper_case(), tlp_ti.paper_case(**{"sea.wave_period": 11.0, "solver.nodes": 40})]
+    whole = tlp_ti.simulate(cases, duration=60.0, snapshot_times=[30.0])
+    fractions = []
+    # a few samples per launch: dozens of launches where the default makes one
+    monkeypatch.setattr(launch, "LAUNCH_WORK", 3000)
+    cut = tlp_ti.simulate(cases, duration=60.0, snapshot_times=[30.0], progress=fractions.append)
+    assert len(fractions) > 40
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+    for name in OUTPUTS + ("tether_displacement",):
+        np.testing.assert_array_equal(cut[name].values, whole[name].values, err_msg=name)

@@ -630,7 +630,10 @@ def advance(
                 new_surge, new_velocity, mid_velocity, hydrodynamic_force = platform_step(
                     row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
                 )
-                cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
+                # The next plain step's phase evaluated anew, exactly as a launch that starts at the
+                # next sample does: results do not depend on where a run is cut into launches.
+                if steps_per_sample > 1:
+                    cos_phase, sin_phase = wave_phase(row_float, row, (sample * steps_per_sample + 1) * dt, new_surge)
                 acceleration = (new_velocity - velocity_half) / dt
                 slope = top_slope(model, surge, below_top, length, dz, tension, mass, drag, acceleration, mid_velocity)
                 energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge

@@ -128,6 +128,15 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
 
 
 MIN_WAVE_POINTS = 8
+# Tether node updates per launch at most (a fraction of a second on a CPU core), so that fine
+# grids and long time steps still report progress often; launch boundaries never change results.
+LAUNCH_WORK = 2**28
+
+
+def _work_per_sample(packed: PackedBatch) -> int:
+    """Tether node updates of all rows between two samples."""
+    steps = packed.row_int[:, layout.I_STEPS_PER_SAMPLE].astype(np.int64)
+    return max(1, int(np.sum(steps * (packed.row_int[:, layout.I_NODES].astype(np.int64) + 1))))
 WAVE_BUFFER_BYTES = 128 * 2**20
 
 
@@ -210,6 +219,7 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
         fields["range_edges"].from_numpy(edges.astype(dtype))
         _load(fields["exponents"], cycles.exponents.astype(dtype))
         counting = [True, *cycle_fields, cycles.first, cycles.counting.gate]
+    chunk = max(1, min(chunk, LAUNCH_WORK // _work_per_sample(packed)))
     plan = _launch_plan(packed, chunk)
     waves = [fields["wave"], fields["wave_origin"]]
 
