@@ -3,7 +3,8 @@ reference engine, and handed back as numpy arrays with a status per row.
 
 Owns the array layout (``layout``), the Taichi kernels (``kernels``, the only Taichi code; they
 see only fields), packing (``batch``), launches (``launch``), the numpy engine, the collectors of
-what each launch keeps (histories or running statistics) and ``init`` (``runtime``). Imports
+what each launch keeps (histories or running statistics), the check of step counts and memory
+before a run (``preflight``) and ``init`` (``runtime``). Imports
 ``tlp_ti.physics`` and ``tlp_ti.errors``; knows nothing of xarray.
 """
 

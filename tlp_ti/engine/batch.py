@@ -70,8 +70,97 @@ class RawResult:
 
 
 def _row_time_step(case: Case, history_interval: float) -> tuple[float, int]:
-    steps = max(1, math.ceil(history_interval / case.target_time_step * (1 - 1e-12)))
+    steps = steps_per_sample(case, history_interval)
     return history_interval / steps, steps
+
+
+def steps_per_sample(case: Case, history_interval: float) -> int:
+    """Time steps between two output samples: the case's step shortened to divide the interval."""
+    return max(1, math.ceil(history_interval / case.target_time_step * (1 - 1e-12)))
+
+
+def count_samples(duration: float, history_interval: float) -> int:
+    return int(math.floor(duration / history_interval + 1e-9)) + 1
+
+
+# The kernels count samples and time steps in 32-bit integers.
+MAX_STEPS = 2**31 - 1
+# The names of the run settings in messages; callers pass the names their users know.
+RUN_KEYS = {"duration": "duration", "history_interval": "output.history_interval", "statistics": "statistics only (history=False)"}
+# What sets a case's time step (cfl x node spacing / tether wave speed, or the forced step), and
+# which way each must move to lengthen it.
+TIME_STEP_KEYS = {
+    "tether.tension": "smaller",
+    "tether.length": "larger",
+    "tether.mass_per_length": "larger",
+    "tether.diameter": "larger",
+    "tether.added_mass_coefficient": "larger",
+    "sea.water_density": "larger",
+    "solver.nodes": "smaller",
+    "solver.node_spacing": "larger",
+    "solver.cfl": "larger",
+    "solver.time_step": "larger",
+}
+
+
+def _shortening_the_step(case: Case) -> list:
+    """(key, value, direction) of the time-step parameters that ``case`` has moved, from the
+    paper case's values, the way that shortens the step."""
+    usual_case = Case()
+    found = []
+    for key, direction in TIME_STEP_KEYS.items():
+        section, name = key.split(".")
+        value, usual = getattr(getattr(case, section), name), getattr(getattr(usual_case, section), name)
+        if value is None or value == usual:
+            continue
+        if usual is None or (value < usual if direction == "larger" else value > usual):
+            found.append((key, value, direction))
+    return found
+
+
+def check_steps(cases, duration: float, history_interval: float, keys=None, label: str = "the run"):
+    """Refuse a run whose samples or time steps overflow the kernels' 32-bit counters, naming
+    the parameter that makes the time step short (or the duration) and the limit."""
+    keys = {**RUN_KEYS, **(keys or {})}
+    if not duration / history_interval < MAX_STEPS - 1:
+        shorter = f", or {keys['duration']} <= {history_interval * (MAX_STEPS - 1):.4g} s" if keys["duration"] else ""
+        raise ParameterError(
+            keys["history_interval"] or "output.history_interval",
+            history_interval,
+            f">= {duration / (MAX_STEPS - 1):.3g} s{shorter}: {label} ({duration:g} s) may have at most {MAX_STEPS} samples (32-bit counters)",
+        )
+    n_samples = count_samples(duration, history_interval)
+    for index, case in enumerate(cases):
+        ratio = history_interval / case.target_time_step
+        if ratio < MAX_STEPS and (n_samples - 1) * steps_per_sample(case, history_interval) + 1 <= MAX_STEPS:
+            continue
+        time_step = history_interval / steps_per_sample(case, history_interval) if ratio < MAX_STEPS else case.target_time_step
+        shortest = duration / (MAX_STEPS - 1)
+        which = f"case {index}'s" if len(cases) > 1 else "the"
+        limit = f"{label} ({duration:g} s) may take at most {MAX_STEPS} time steps (32-bit counters)"
+        movers = _shortening_the_step(case)
+        if movers:
+            key, value, direction = movers[0]
+            others = "".join(f"; {k} = {v:g} shortens it too" for k, v, _ in movers[1:])
+            shorten = f"; or shorten {keys['duration']}" if keys["duration"] else ""
+            raise ParameterError(
+                key,
+                value,
+                f"{direction}: it makes {which} time step {time_step:.3g} s, and {limit}, "
+                f"a time step of at least {shortest:.3g} s{others}{shorten}",
+            )
+        raise ParameterError(
+            keys["duration"] or "duration",
+            duration,
+            f"<= {(MAX_STEPS - 1) * time_step:.4g} s: {limit} and {which} time step is {time_step:.3g} s",
+        )
+
+
+def wave_series(case: Case) -> int:
+    """Series of a random sea's wave table (kernels.W_*): inertia force and its rate, velocity and
+    acceleration at each hull position, the positions padded to pairs."""
+    groups = len({(e.x, e.depth) for e in case.platform.elements})
+    return layout.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
 
 
 def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=0.25, snapshot_times=(), dtype=np.float64) -> PackedBatch:
@@ -79,7 +168,8 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
     cases = check_cases(cases)
     models = check_models(models)
     duration, history_interval, snapshot_times = check_run_settings(duration, history_interval, snapshot_times)
-    n_samples = int(math.floor(duration / history_interval + 1e-9)) + 1
+    check_steps(cases, duration, history_interval)
+    n_samples = count_samples(duration, history_interval)
     snapshot_samples = np.array([int(round(t / history_interval)) for t in snapshot_times], dtype=np.int64)
     snapshot_samples = np.minimum(snapshot_samples, n_samples - 1)
     snapshot_slot = np.full(n_samples, -1, dtype=np.int32)

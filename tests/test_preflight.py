@@ -1,0 +1,168 @@
+"""The check before a run allocates anything: step counts within 32-bit counters, memory within
+what is available, with the parameter to change and a limit that is right; the progress bar."""
+
+import re
+import tracemalloc
+
+import pytest
+
+import tlp_ti
+from tlp_ti import simulation
+from tlp_ti.engine import batch, launch, preflight
+
+MODELS = ("curved", "straight")
+
+
+@pytest.fixture
+def nothing_packed(monkeypatch):
+    """Fails the test if a run gets as far as packing (the first allocation sized by the run)."""
+
+    def refuse(*arguments, **options):
+        raise AssertionError("the run was packed before it was checked")
+
+    monkeypatch.setattr(simulation, "pack", refuse)
+
+
+def bound(message: str, relation: str) -> float:
+    return float(re.search(re.escape(relation) + r" ([0-9.e+-]+) s", message).group(1))
+
+
+@pytest.mark.parametrize(
+    "key, value, direction",
+    [
+        ("tether.tension", 1e30, "smaller"),
+        ("tether.length", 1e-30, "larger"),
+        ("solver.cfl", 1e-30, "larger"),
+        ("solver.time_step", 1e-30, "larger"),
+    ],
+)
+def test_a_time_step_too_short_for_32_bit_step_counters_is_refused_naming_its_cause(nothing_packed, key, value, direction):
+    case = tlp_ti.paper_case(**{key: value})
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        tlp_ti.simulate([case], duration=270.0)
+    message = str(error.value)
+    assert error.value.key == key and error.value.value == value
+    assert message.startswith(f"{key} must be {direction}: it makes the time step ")
+    assert "at most 2147483647 time steps" in message
+    # the limit stated is the one that holds: 270 s in 2**31 - 1 steps
+    assert bound(message, "a time step of at least") == pytest.approx(270.0 / (2**31 - 2), rel=1e-2)
+    assert "or shorten duration" in message
+
+
+def test_a_run_too_long_for_the_step_counters_names_the_duration_and_its_limit(nothing_packed):
+    case = tlp_ti.paper_case()
+    dt = 0.25 / batch.steps_per_sample(case, 0.25)
+    limit = (2**31 - 1) * dt
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        tlp_ti.simulate([case], duration=1.05 * limit, history=False)
+    assert error.value.key == "duration"
+    assert bound(str(error.value), "<=") == pytest.approx(limit, rel=1e-3)
+    # just under the limit the steps are accepted (memory is not checked here)
+    assert preflight.preflight([case], MODELS, 0.99 * limit, 0.25, history=False, available=None).max_steps <= 2**31 - 1
+
+
+def test_too_many_samples_name_the_interval_and_the_duration():
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        preflight.preflight([tlp_ti.paper_case()], MODELS, 270.0, 1e-9, keys={"duration": "output.duration"})
+    message = str(error.value)
+    assert error.value.key == "output.history_interval"
+    assert bound(message, "must be >=") == pytest.approx(270.0 / (2**31 - 2), rel=1e-2)
+    assert "or output.duration <= 2.147 s" in message
+
+
+def test_pack_refuses_steps_beyond_int32_too():
+    with pytest.raises(tlp_ti.ParameterError, match="tether.tension must be smaller"):
+        tlp_ti.pack([tlp_ti.paper_case(**{"tether.tension": 1e30})], MODELS, 270.0, 0.25)
+
+
+def test_histories_beyond_the_memory_available_are_refused_with_an_interval_and_a_duration_that_fit():
+    cases = [tlp_ti.paper_case(**{"sea.wave_period": p}) for p in (12.0, 15.0)]
+    size = preflight.run_size(cases, MODELS, 36000.0, 0.25)
+    available = size.bytes // 4
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        preflight.preflight(cases, MODELS, 36000.0, 0.25, available=available)
+    message = str(error.value)
+    assert error.value.key == "output.history_interval"
+    assert f"the run needs {preflight.format_bytes(size.bytes)}" in message
+    assert f"{preflight.format_bytes(available)} is available" in message
+    assert "statistics only (history=False)" in message
+    # what the message says fits, fits; and a little less does not
+    interval, duration = bound(message, "must be >="), bound(message, "duration <=")
+    assert preflight.preflight(cases, MODELS, 36000.0, 1.01 * interval, available=available).bytes <= available
+    assert preflight.preflight(cases, MODELS, 0.99 * duration, 0.25, available=available).bytes <= available
+    with pytest.raises(tlp_ti.ParameterError):
+        preflight.preflight(cases, MODELS, 36000.0, 0.9 * interval, available=available)
+    assert preflight.preflight(cases, MODELS, 36000.0, 0.25, history=False, available=available).bytes <= available
+    # statistics mode is suggested only where it fits
+    statistics = preflight.run_size(cases, MODELS, 36000.0, 0.25, history=False).bytes
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        preflight.preflight(cases, MODELS, 36000.0, 0.25, available=statistics // 2)
+    assert "history=False" not in str(error.value)
+
+
+def test_simulate_refuses_what_does_not_fit_before_packing(nothing_packed, monkeypatch):
+    monkeypatch.setattr(preflight, "available_memory", lambda: 16 * 2**20)
+    with pytest.raises(tlp_ti.ParameterError, match=r"output.history_interval must be >= .* and 16.0 MiB is available"):
+        tlp_ti.simulate([tlp_ti.paper_case()] * 4, duration=10800.0)
+
+
+def test_wave_tables_beyond_the_memory_available_name_the_wave_parameters():
+    sea = {"sea.spectrum": "jonswap", "sea.wave_grid_step": 0.001}
+    case = tlp_ti.paper_case(**sea)
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        preflight.preflight([case], MODELS, 3600.0, 0.5, history=False, available=2**30)
+    assert error.value.key == "sea.wave_grid_step" and "larger for the wave tables to fit" in str(error.value)
+    repeating = tlp_ti.paper_case(**{"sea.spectrum": "jonswap", "sea.repeat_period": 1e9})
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        preflight.preflight([repeating], MODELS, 3600.0, 0.5, history=False, available=2**30)
+    assert error.value.key == "sea.repeat_period" and "shorter for the wave synthesis to fit" in str(error.value)
+    # a grid the kernels could not index is refused whatever the memory
+    with pytest.raises(tlp_ti.ParameterError, match=r"sea.wave_grid_step must be >= .* wave grid points"):
+        preflight.preflight([tlp_ti.paper_case(**{"sea.spectrum": "jonswap", "sea.wave_grid_step": 1e-30})], MODELS, 3600.0, 0.5, available=None)
+
+
+@pytest.fixture
+def fresh_fields():
+    """Taichi fields made for the run measured, not left larger by earlier tests."""
+    held = launch._buffers.pop("fields", None)
+    if held is not None:
+        held["tree"].destroy()
+    yield
+
+
+@pytest.mark.parametrize(
+    "cases, options",
+    [
+        ([tlp_ti.paper_case()] * 4, {"duration": 3000.0}),
+        ([tlp_ti.paper_case()] * 4, {"duration": 3000.0, "memory_budget": 2**20}),
+        ([tlp_ti.paper_case(**{"sea.spectrum": "jonswap"})] * 4, {"duration": 3000.0, "history": False, "history_interval": 0.5}),
+    ],
+    ids=["histories", "histories-in-sub-batches", "random-sea-statistics"],
+)
+def test_the_memory_estimate_covers_what_a_run_allocates(fresh_fields, cases, options):
+    """numpy's allocations (traced) stay within the estimate, which is not wildly above them."""
+    tlp_ti.simulate(cases, **dict(options, duration=10.0))  # compiles, makes the fields
+    settings = {"history_interval": 0.25, "history": True, "memory_budget": preflight.MEMORY_BUDGET, **options}
+    size = preflight.run_size(cases, MODELS, settings["duration"], settings["history_interval"], (), settings["history"], 1.0, settings["memory_budget"])
+    tracemalloc.start()
+    try:
+        tlp_ti.simulate(cases, **options)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak <= size.bytes <= 2 * peak
+
+
+def test_available_memory_is_read():
+    available = preflight.available_memory()
+    assert isinstance(available, int) and 2**20 < available < 2**50
+
+
+def test_progress_true_draws_a_bar_and_other_values_are_refused(capsys):
+    tlp_ti.simulate([tlp_ti.paper_case()], duration=5.0, progress=True)
+    err = capsys.readouterr().err
+    assert "1 case x 2 models, 5 s: 100%" in err
+    tlp_ti.simulate([tlp_ti.paper_case()], duration=5.0, progress=False)
+    assert capsys.readouterr().err == ""
+    with pytest.raises(tlp_ti.ParameterError, match="progress must be True .* or a function of the fraction done"):
+        tlp_ti.simulate([tlp_ti.paper_case()], duration=5.0, progress="yes")
