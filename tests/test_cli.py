@@ -75,6 +75,8 @@ def test_paper_command_writes_files_figures_and_the_table(tmp_path):
         (["--set", "tether.count=1.5"], "tether.count must be an integer >= 1"),
         (["--set", "wind.speed=30"], "wind.speed must be a parameter named section.name with section one of"),
         (["--arch", "tpu"], "--arch must be one of cpu, cuda, auto"),
+        (["--set", "tether.tension=1e30"], "tether.tension must be smaller: it makes the time step 1.78e-13 s"),
+        (["--set", "output.duration=1e30"], "or output.duration <= 5.369e+08 s: the coupled run (1e+30 s) may have at most 2147483647 samples"),
     ],
 )
 def test_bad_input_exits_2_and_writes_nothing(tmp_path, arguments, message):
@@ -82,3 +84,16 @@ def test_bad_input_exits_2_and_writes_nothing(tmp_path, arguments, message):
     assert done.returncode == 2
     assert message in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("options, bars", [([], True), (["--no-progress"], False)])
+def test_paper_shows_progress_bars_on_a_terminal_unless_told_not_to(tmp_path, capsys, monkeypatch, options, bars):
+    from tlp_ti.cli import main
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    arguments = ["paper", "-o", str(tmp_path / "out"), "--duration", "2", "--set", "output.frequency_periods=2", "--set", "output.figures=false"]
+    assert main(arguments + options) == 0
+    err = capsys.readouterr().err
+    drawn = ["1 case x 2 models, 2 s: 100%|" in err, "3 cases x 1 model, 800 s: 100%|" in err]
+    assert drawn == [bars, bars]
+    assert ("%|" in err) == bars

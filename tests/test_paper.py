@@ -122,3 +122,50 @@ def test_frequency_response_needs_the_prescribed_model():
     ds = tlp_ti.simulate([tlp_ti.paper_case()], duration=10.0, models=["curved"])
     with pytest.raises(ValueError, match="prescribed"):
         frequency_response(ds)
+
+
+def test_a_diverging_coupled_run_is_reported_in_the_findings_and_flagged_in_the_files(tmp_path):
+    # a tension of 1e-30 N leaves the top slope unbounded: the curved run diverges at once
+    case = tlp_ti.paper_case(**{"tether.tension": 1e-30})
+    output = PaperOutput(duration=20.0, frequency_periods=2, figures=False)
+    study = run_paper_study(tmp_path, case=case, output=output)
+    ours = {finding: value for finding, _, value in study.findings}
+    assert ours["restoring-force amplitude, curved / straight value (slope amplitude / y(L)/L amplitude)"] == "curved diverged at t = 0 s"
+    assert ours["tether near a surge peak"] == "curved diverged at t = 0 s"
+    assert ours["mean surge, curved vs straight"].startswith("curved diverged at t = 0 s")
+    assert "| curved diverged at t = 0 s |" in format_findings(study.findings)
+    written = tlp_ti.open_results(tmp_path / "paper_1985.nc")
+    assert written.status.values.tolist() == [1]
+    assert written.model_status.sel(model="curved").values.tolist() == [1]
+    assert written.divergence_time.sel(model="curved").values.tolist() == [0.0]
+    frequency = tlp_ti.open_results(tmp_path / "frequency_study.nc")
+    assert frequency.status.dims == ("period",)
+    assert frequency.status.values.tolist() == [1, 1, 1] and frequency.status.attrs["flag_meanings"] == "ok diverged"
+    assert ours["prescribed surge at low frequency (periods >= 100 s)"].startswith("prescribed diverged at every period")
+
+
+def test_a_diverging_frequency_study_leaves_the_coupled_findings(tmp_path):
+    case = tlp_ti.paper_case(**{"motion.amplitude": 1e30})
+    study = run_paper_study(tmp_path, case=case, output=PaperOutput(duration=20.0, frequency_periods=2, figures=False))
+    ours = [value for _, _, value in study.findings]
+    assert ours[-2] == "prescribed diverged at t = 0 s"
+    assert ours[-1] == "prescribed diverged at every period (first at t = 0 s)"
+    assert not any("diverged" in value for value in ours[:-2])
+    assert tlp_ti.open_results(tmp_path / "paper_1985.nc").status.values.tolist() == [0]
+    assert tlp_ti.open_results(tmp_path / "frequency_study.nc").status.values.tolist() == [1, 1, 1]
+
+
+def test_both_runs_are_checked_before_either_starts(tmp_path, monkeypatch):
+    from tlp_ti import simulation
+
+    monkeypatch.setattr(simulation, "pack", lambda *a, **k: pytest.fail("a run started"))
+    # the coupled run fits in 32-bit step counters; the 800 s frequency study does not
+    case = tlp_ti.paper_case(**{"tether.tension": 1e22})
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        run_paper_study(tmp_path / "out", case=case, output=PaperOutput(duration=1.0, frequency_periods=2, figures=False))
+    assert error.value.key == "tether.tension"
+    assert "the frequency study of 3 prescribed periods (800 s) may take at most 2147483647 time steps" in str(error.value)
+    with pytest.raises(tlp_ti.ParameterError) as error:
+        run_paper_study(tmp_path / "out", case=tlp_ti.paper_case(**{"sea.wave_period": 1e-30}), output=PaperOutput(duration=1.0))
+    assert error.value.key == "sea.wave_period" and "samples 1/20 of the shortest" in str(error.value)
+    assert not (tmp_path / "out").exists()

@@ -62,6 +62,7 @@ def _parser() -> argparse.ArgumentParser:
         "--set output.analysis_window=[180,270] (sections tether, platform, sea, current, motion, solver, output; repeatable)",
     )
     paper.add_argument("--arch", default="cpu", help="cpu, cuda or auto")
+    paper.add_argument("--no-progress", action="store_true", help="no progress bars (shown only on a terminal anyway)")
 
     run = commands.add_parser("run", help="run a campaign file (TOML) into OUTDIR, resuming what is done")
     run.add_argument("file", help="campaign file, e.g. studies/depth_sweep.toml")
@@ -105,7 +106,8 @@ def run_paper(args) -> int:
         raise ParameterError("--arch", args.arch, "one of " + ", ".join(ARCHES))
     init(arch=args.arch)
     command = "tlp-ti " + " ".join(sys.argv[1:]) if sys.argv[1:] else "tlp-ti paper"
-    study = run_paper_study(args.output, case=case, output=output, history=command)
+    progress = not args.no_progress and sys.stderr.isatty()
+    study = run_paper_study(args.output, case=case, output=output, history=command, progress=progress)
     for path in study.paths.values():
         print(f"wrote {path}")
     window = study.summary.isel(case=0)

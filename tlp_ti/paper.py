@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .analysis.harmonic import frequency_response, steady_state_summary
+from .dataset import attributes
 from .physics.case import Case, paper_case
 from .errors import ParameterError, check_bool, check_number
 
@@ -40,11 +41,9 @@ class PaperOutput:
     def __post_init__(self):
         set_ = object.__setattr__
         set_(self, "duration", check_number("output.duration", self.duration, unit="s", gt=0))
-        set_(
-            self,
-            "history_interval",
-            check_number("output.history_interval", self.history_interval, unit="s", gt=0, le=min(1.0, self.duration)),
-        )
+        set_(self, "history_interval", check_number("output.history_interval", self.history_interval, unit="s", gt=0, le=1.0))
+        if self.history_interval > self.duration:
+            raise ParameterError("output.history_interval", self.history_interval, f"<= output.duration = {self.duration:g} s")
         if self.analysis_window is not None:
             window = self.analysis_window
             if not isinstance(window, (list, tuple)) or len(window) != 2:
@@ -95,9 +94,15 @@ def frequency_cases(case: Case, count: int) -> list[Case]:
     ]
 
 
-def run_paper_study(output_folder, case: Case | None = None, output: PaperOutput | None = None, history: str | None = None) -> PaperStudy:
+def run_paper_study(
+    output_folder, case: Case | None = None, output: PaperOutput | None = None, history: str | None = None, progress=None
+) -> PaperStudy:
     """Run the study, write ``paper_1985.nc``, ``frequency_study.nc`` and the figures into
-    ``output_folder`` (created if missing), and return the results and the table of findings."""
+    ``output_folder`` (created if missing), and return the results and the table of findings.
+
+    Both runs are checked (step counts, memory) before either starts. A run that diverges is
+    kept, flagged (``status``, ``divergence_time`` in both files) and reported in the findings.
+    ``progress`` is handed to ``simulate`` (True: progress bars)."""
     from . import plots
     from .dataset import write_netcdf
     from .simulation import simulate
@@ -107,18 +112,24 @@ def run_paper_study(output_folder, case: Case | None = None, output: PaperOutput
     folder = Path(output_folder)
     period = case.sea.wave_period
     snapshots = _last_period_snapshots(period, output.duration, output.history_interval)
-    coupled = simulate(
-        [case], duration=output.duration, models=("curved", "straight"), history_interval=output.history_interval, snapshot_times=snapshots
-    )
-    summary = steady_state_summary(coupled, period, window=output.analysis_window)
-
     frequency_runs = frequency_cases(case, output.frequency_periods)
     longest = max(c.motion.period for c in frequency_runs)
     shortest = min(c.motion.period for c in frequency_runs)
-    prescribed = simulate(
-        frequency_runs, duration=4 * longest, models=("prescribed",), history_interval=min(output.history_interval, shortest / 20)
-    )
-    frequency = frequency_response(prescribed, last_periods=2.0)
+    frequency_settings = dict(duration=4 * longest, models=("prescribed",), history_interval=min(output.history_interval, shortest / 20))
+    _check_runs(case, output, snapshots, frequency_runs, frequency_settings)
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        coupled = simulate(
+            [case], duration=output.duration, models=("curved", "straight"), history_interval=output.history_interval,
+            snapshot_times=snapshots, progress=progress,
+        )
+        summary = steady_state_summary(coupled, period, window=output.analysis_window)
+        prescribed = simulate(frequency_runs, progress=progress, **frequency_settings)
+        frequency = frequency_response(prescribed, last_periods=2.0)
+    order = np.argsort(prescribed["motion_period"].values, kind="stable")
+    for name in ("status", "divergence_time"):
+        values = prescribed[name].values if name == "status" else prescribed[name].sel(model="prescribed").values
+        frequency[name] = ("period", values[order], attributes(name))
     frequency.attrs.update({k: v for k, v in prescribed.attrs.items() if k not in ("wall_seconds",)})
     frequency.attrs["title"] = "Tether response to prescribed harmonic platform surge against its period"
 
@@ -136,6 +147,36 @@ def run_paper_study(output_folder, case: Case | None = None, output: PaperOutput
         study.paths["fig_frequency.png"] = plots.frequency_study(frequency, folder / "fig_frequency.png", markers=_markers(case))
     study.findings = paper_findings(study)
     return study
+
+
+def _check_runs(case: Case, output: PaperOutput, snapshots, frequency_runs, frequency_settings):
+    """Both runs through the pre-flight check, under the names of the paper study's settings."""
+    from .engine.preflight import preflight
+
+    preflight(
+        [case], ("curved", "straight"), output.duration, output.history_interval, snapshots,
+        keys={"duration": "output.duration", "history_interval": "output.history_interval", "statistics": None},
+        label="the coupled run",
+    )
+    settings = frequency_settings
+    label = f"the frequency study of {len(frequency_runs)} prescribed periods"
+    try:
+        preflight(
+            frequency_runs, settings["models"], settings["duration"], settings["history_interval"],
+            keys={"duration": None, "history_interval": "output.history_interval", "statistics": None}, label=label,
+        )
+    except ParameterError as error:
+        low, high = FREQUENCY_PERIOD_RANGE
+        period = case.sea.wave_period
+        if low <= period <= high:
+            raise
+        # the wave period, outside the study's range, sets its length or its sampling
+        raise ParameterError(
+            "sea.wave_period",
+            period,
+            f"a period the frequency study can run (it adds the wave period to its {low:g}-{high:g} s, runs 4 of the longest "
+            f"periods and samples 1/20 of the shortest); here {error}",
+        ) from None
 
 
 def _markers(case: Case) -> dict:
@@ -171,69 +212,114 @@ def _slope_zero_crossings(coupled, summary):
     return {key: float(np.mean(values)) if values else math.nan for key, values in crossings.items()}
 
 
+def _diverged(ds, model: str) -> str | None:
+    """'<model> diverged at t = ... s' when that model of case 0 diverged, else None."""
+    if not int(ds["model_status"].sel(case=0, model=model)):
+        return None
+    return f"{model} diverged at t = {float(ds['divergence_time'].sel(case=0, model=model)):g} s"
+
+
+def _ratio(numerator: float, denominator: float) -> float:
+    return numerator / denominator if denominator != 0 else math.nan
+
+
 def paper_findings(study: PaperStudy) -> list[tuple[str, str, str]]:
-    """(finding, the paper's words, our number) for every finding of the paper."""
+    """(finding, the paper's words, our number) for every finding of the paper. A finding whose
+    run diverged says so ('curved diverged at t = 41.5 s') instead of a number."""
     s = study.summary.isel(case=0)
     curved, straight = s.sel(model="curved"), s.sel(model="straight")
     length = study.case.tether.length
     frequency = study.frequency
     wave_period = study.case.sea.wave_period
-    at_wave = frequency.sel(period=wave_period, method="nearest")
-    slow = frequency.where(frequency.period >= 100.0, drop=True)
-    selected = study.coupled.sel(case=0, model="curved")
-    window = slice(float(s.window_start), float(s.window_stop))
-    peak_time = selected.surge.sel(time=window).idxmax().item()
-    peak_ratio = float(selected.surge.sel(time=peak_time)) / length
-    peak_slope = float(selected.top_slope.sel(time=peak_time))
-    zero = _slope_zero_crossings(study.coupled, study.summary)
-    lead = float(curved.phase_lead)
+    diverged = {model: _diverged(study.coupled, model) for model in ("curved", "straight")}
+    both = "; ".join(text for text in diverged.values() if text) or None
+
+    def curved_tethers():
+        selected = study.coupled.sel(case=0, model="curved")
+        window = slice(float(s.window_start), float(s.window_stop))
+        peak_time = selected.surge.sel(time=window).idxmax().item()
+        peak_ratio = float(selected.surge.sel(time=peak_time)) / length
+        peak_slope = float(selected.top_slope.sel(time=peak_time))
+        return f"y/L = {peak_ratio:.3f}, slope / (y/L) = {_ratio(peak_slope, peak_ratio):.2f}"
+
+    def zero_crossings():
+        zero = _slope_zero_crossings(study.coupled, study.summary)
+        return f"y/L = {zero['falling']:.3f} (surge falling), {zero['rising']:.3f} (rising)"
+
+    def lead_text():
+        lead = float(curved.phase_lead)
+        return f"force leads by {lead:.3f} period (= lags by {1 - lead:.3f}); see the sign note"
+
+    def at_wave_period():
+        at_wave = frequency.sel(period=wave_period, method="nearest")
+        if int(at_wave.status):
+            return f"prescribed diverged at t = {float(at_wave.divergence_time):g} s"
+        return f"amplification {float(at_wave.amplification):.2f}, lead {float(at_wave.phase_lead):.3f} period"
+
+    def low_frequency():
+        slow = frequency.period.values >= 100.0
+        ok = slow & (frequency.status.values == 0)
+        lost = int(slow.sum() - ok.sum())
+        if not ok.any():
+            first = np.min(frequency.divergence_time.values[slow])
+            return f"prescribed diverged at every period (first at t = {first:g} s)"
+        amplification = frequency.amplification.values[ok]
+        text = f"amplification {amplification.min():.3f} to {amplification.max():.3f}"
+        return text + (f" ({lost} of {int(slow.sum())} periods diverged)" if lost else "")
+
+    def unless(reason, make):
+        return reason if reason else make()
+
     return [
         (
             "restoring-force amplitude, curved / straight value (slope amplitude / y(L)/L amplitude)",
             "about 3",
-            f"{float(curved.amplification):.2f}",
+            unless(diverged["curved"], lambda: f"{float(curved.amplification):.2f}"),
         ),
         (
             "phase between the restoring force and y(L)/L",
             "force lags by about 1/5 period",
-            f"force leads by {lead:.3f} period (= lags by {1 - lead:.3f}); see the sign note",
+            unless(diverged["curved"], lead_text),
         ),
         (
             "steady-state surge with straight tethers vs curved",
             "underestimated marginally (about 5 %)",
-            f"mean {100 * (float(curved.straight_over_curved_mean_surge) - 1):+.1f} %, "
-            f"maximum {100 * (float(curved.straight_over_curved_steady_max_surge) - 1):+.1f} %, "
-            f"amplitude {100 * (float(curved.straight_over_curved_surge_amplitude) - 1):+.1f} %",
+            unless(
+                both,
+                lambda: f"mean {100 * (float(curved.straight_over_curved_mean_surge) - 1):+.1f} %, "
+                f"maximum {100 * (float(curved.straight_over_curved_steady_max_surge) - 1):+.1f} %, "
+                f"amplitude {100 * (float(curved.straight_over_curved_surge_amplitude) - 1):+.1f} %",
+            ),
         ),
         (
             "mean surge, curved vs straight",
             "larger with curved tethers",
-            f"{float(curved.steady_surge_mean):.2f} m vs {float(straight.steady_surge_mean):.2f} m",
+            unless(both, lambda: f"{float(curved.steady_surge_mean):.2f} m vs {float(straight.steady_surge_mean):.2f} m"),
         ),
         (
             "overshoot before the steady state (largest surge / steady maximum)",
             "straight overshoots; curved does not",
-            f"straight {float(straight.overshoot):.2f}, curved {float(curved.overshoot):.2f}",
+            unless(both, lambda: f"straight {float(straight.overshoot):.2f}, curved {float(curved.overshoot):.2f}"),
         ),
         (
             "tether near a surge peak",
             "almost straight (y/L = 0.042)",
-            f"y/L = {peak_ratio:.3f}, slope / (y/L) = {peak_slope / peak_ratio:.2f}",
+            unless(diverged["curved"], curved_tethers),
         ),
         (
             "where the curved restoring force vanishes",
             "at y/L = 0.03 (straight: 0.03 T per tether)",
-            f"y/L = {zero['falling']:.3f} (surge falling), {zero['rising']:.3f} (rising)",
+            unless(diverged["curved"], zero_crossings),
         ),
         (
             f"prescribed surge a = {float(frequency.motion_amplitude.values.ravel()[0]):g} m at the wave period (ref. [1])",
             "threefold increase and a significant lag",
-            f"amplification {float(at_wave.amplification):.2f}, lead {float(at_wave.phase_lead):.3f} period",
+            at_wave_period(),
         ),
         (
             "prescribed surge at low frequency (periods >= 100 s)",
             "curvature negligible",
-            f"amplification {float(slow.amplification.min()):.3f} to {float(slow.amplification.max()):.3f}",
+            low_frequency(),
         ),
     ]
 
