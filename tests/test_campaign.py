@@ -85,7 +85,7 @@ def test_the_example_campaign_file_runs_as_it_is(tmp_path):
         assert name in results, name
     assert results.status.values.tolist() == [0] * 120
     # the chunks read together as one dataset too
-    with xr.open_mfdataset(str(tmp_path / "out" / "chunks" / "*.nc"), combine="nested", concat_dim="case", data_vars="minimal", coords="minimal", compat="override") as chunks:
+    with xr.open_mfdataset(str(tmp_path / "out" / "chunks" / "*.nc"), combine="nested", concat_dim="case", data_vars="minimal", coords="minimal", compat="override", decode_times=False) as chunks:
         np.testing.assert_array_equal(chunks.amplification.values, results.amplification.values)
 
 

@@ -77,7 +77,7 @@ def test_netcdf_round_trip_is_exact_and_compressed(result, tmp_path):
     xr.testing.assert_identical(back.drop_attrs(deep=False), result.drop_attrs(deep=False))
     for name in result.data_vars:
         assert back[name].attrs["units" if "units" in result[name].attrs else "long_name"]
-    with xr.open_dataset(path, engine="netcdf4") as raw:
+    with xr.open_dataset(path, engine="netcdf4", decode_times=False) as raw:
         assert raw.surge.encoding["zlib"] is True
     assert back.attrs["Conventions"] == "CF-1.11"
 

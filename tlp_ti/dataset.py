@@ -25,14 +25,33 @@ REFERENCES = (
     "and tethers for a deep water TLP. Behaviour of Offshore Structures (BOSS '85), Delft."
 )
 
+# A run has no calendar date, but CF-1.11 (sections 3.1, 4.4) gives a time coordinate units of the
+# form "<unit> since <reference time>". Every simulation starts at this nominal reference time,
+# chosen so that no reader takes it for the date of a real storm; the values stay seconds from
+# the start (open_results leaves them undecoded). A simulated clock has no leap seconds.
+SIMULATION_EPOCH = "0001-01-01 00:00:00"
+TIME_UNITS = f"seconds since {SIMULATION_EPOCH}"
+
+
+def _time_axis(long_name: str) -> dict:
+    return {
+        "units": TIME_UNITS,
+        "long_name": long_name,
+        "standard_name": "time",
+        "calendar": "proleptic_gregorian",
+        "units_metadata": "leap_seconds: none",
+        "comment": f"seconds from the start of the simulation, which is placed at the nominal reference time {SIMULATION_EPOCH}",
+    }
+
+
 # name -> attributes. Dimensionless quantities carry units "1"; strings carry none.
 VARIABLES: dict[str, dict] = {
     # dimensions and their coordinates
     "case": {"units": "1", "long_name": "case number in the batch"},
     "model": {"long_name": "tether model (curved: tether PDE; straight: slope Y/L; prescribed: given platform motion)"},
-    "time": {"units": "s", "long_name": "time since the start of the simulation", "standard_name": "time"},
+    "time": _time_axis("time since the start of the simulation"),
     "snapshot": {"units": "1", "long_name": "tether shape snapshot number"},
-    "snapshot_time": {"units": "s", "long_name": "time of the tether shape snapshot", "standard_name": "time"},
+    "snapshot_time": _time_axis("time of the tether shape snapshot"),
     "z": {"units": "1", "long_name": "height above the anchor as a fraction of the tether length"},
     "element": {"units": "1", "long_name": "Morison element number"},
     "height_above_anchor": {"units": "m", "long_name": "height above the tether anchor"},
@@ -134,7 +153,7 @@ VARIABLES: dict[str, dict] = {
     "sea_surface_elevation": {"units": "m", "long_name": "wave elevation at the platform reference point (undisplaced)"},
     "sea_surface_elevation_std": {"units": "m", "long_name": "standard deviation of the wave elevation over the statistics window"},
     "sea_surface_elevation_max": {"units": "m", "long_name": "largest wave elevation over the statistics window"},
-    "spectral_time": {"units": "s", "long_name": "time of the decimated samples kept for spectral analysis", "standard_name": "time"},
+    "spectral_time": _time_axis("time of the decimated samples kept for spectral analysis"),
     "surge_series": {"units": "m", "long_name": "platform surge, decimated for spectral analysis"},
     "top_slope_series": {"units": "1", "long_name": "tether top slope, decimated for spectral analysis"},
     "surge_mean": {"units": "m", "long_name": "mean of the platform surge over the statistics window"},
@@ -611,6 +630,10 @@ def _encoding(ds: xr.Dataset) -> dict:
     for name, variable in ds.variables.items():
         if variable.dtype.kind in "fiu" and variable.ndim > 0:
             encoding[name] = {"zlib": True, "complevel": 4}
+            # CF-1.11 section 2.5.1: a coordinate variable has no missing values, so no _FillValue
+            # (xarray gives every float variable one unless told not to).
+            if name in ds.dims:
+                encoding[name]["_FillValue"] = None
     return encoding
 
 
@@ -646,6 +669,8 @@ def write_netcdf(ds: xr.Dataset, path) -> Path:
 
 
 def open_results(path) -> xr.Dataset:
-    """Open a tlp_ti NetCDF file (loaded into memory, file closed)."""
-    with xr.open_dataset(path, engine="netcdf4") as ds:
+    """Open a tlp_ti NetCDF file (loaded into memory, file closed). Times stay float seconds from
+    the start of the simulation, as :func:`tlp_ti.simulate` returns them, not dates counted from
+    the nominal :data:`SIMULATION_EPOCH`."""
+    with xr.open_dataset(path, engine="netcdf4", decode_times=False, decode_timedelta=False) as ds:
         return ds.load()

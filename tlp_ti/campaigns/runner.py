@@ -13,10 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import Campaign, CampaignError
-
-# Output sampling when the file asks for statistics only.
-STATISTICS_INTERVAL = 0.5
+from .config import STATISTICS_INTERVAL, Campaign, CampaignError
 MANIFEST = "manifest.json"
 RESULTS = "results.nc"
 CHUNKS = "chunks"
@@ -24,6 +21,38 @@ CHUNKS = "chunks"
 
 def chunk_ranges(n_cases: int, chunk_size: int) -> list[tuple[int, int]]:
     return [(start, min(start + chunk_size, n_cases)) for start in range(0, n_cases, chunk_size)]
+
+
+def check_run(campaign: Campaign, chunk_size: int, workers: int | None = None, scheduler: str | None = None):
+    """Every chunk through the pre-flight check (step counts, memory; see
+    :mod:`tlp_ti.engine.preflight`) before anything is written; errors name the file and the key.
+    Memory is checked against this machine's, shared by ``workers`` local workers; not at all for
+    a remote ``scheduler``."""
+    from ..engine.batch import check_steps
+    from ..engine.preflight import available_memory, preflight
+    from ..errors import ParameterError
+
+    history = campaign.history_interval is not None
+    interval = campaign.history_interval if history else STATISTICS_INTERVAL
+    keys = {
+        "duration": "campaign.duration",
+        "history_interval": "output.history_interval" if history else None,
+        "statistics": "statistics only (no [output] history_interval)",
+    }
+    available = None if scheduler is not None else available_memory()
+    if available is not None and workers:
+        available //= workers
+    try:
+        cases = [campaign.case(index)[0] for index in range(campaign.n_cases)]
+        check_steps(cases, campaign.duration, interval, keys=keys, label="the campaign")
+        for number, (start, stop) in enumerate(chunk_ranges(campaign.n_cases, chunk_size)):
+            preflight(
+                cases[start:stop], campaign.models, campaign.duration, interval, history=history,
+                spectral_interval=max(campaign.spectral_interval, interval), available=available, keys=keys,
+                label=f"chunk {number} ({stop - start} cases)",
+            )
+    except ParameterError as error:
+        raise CampaignError(campaign.file, error.key, f"must be {error.requirement}, got {error.value!r}") from None
 
 
 def run_chunk(campaign: Campaign, start: int, stop: int, threads: int | None = None):
@@ -48,11 +77,23 @@ def run_chunk(campaign: Campaign, start: int, stop: int, threads: int | None = N
         history=history,
         spinup=campaign.spinup,
         spectral_interval=max(campaign.spectral_interval, interval),
+        fatigue=campaign.cycle_counting(),
     )
     per_case = random_sea_statistics(ds, spinup=campaign.spinup)
     ds = ds.merge(per_case[[name for name in per_case.data_vars if name not in ds]])
-    ds = ds.assign_coords(case=np.arange(start, stop, dtype=np.int64), seed=("case", np.array([s for _, s in built], dtype=np.int64)))
-    ds["seed"].attrs.update(attributes("seed"))
+    if campaign.fatigue is not None and "curve" in campaign.fatigue:
+        from ..reliability.fatigue import fatigue_damage
+
+        settings = campaign.fatigue
+        damage = fatigue_damage(
+            ds, settings["curve"], settings.get("stress_per_radian", 0.0), settings.get("stress_per_newton", 0.0)
+        )
+        ds = ds.merge(damage[["fatigue_damage", "fatigue_damage_per_year", "stress_equivalent_range"]])
+        ds.attrs.update({name: value for name, value in damage.attrs.items() if name.startswith(("sn_", "stress_per_"))})
+    ds = ds.assign_coords(
+        case=("case", np.arange(start, stop, dtype=np.int64), attributes("case")),
+        seed=("case", np.array([s for _, s in built], dtype=np.int64), attributes("seed")),
+    )
     return ds.load()
 
 
@@ -156,6 +197,7 @@ def run_campaign(
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise CampaignError(campaign.file, "--workers", f"must be an integer >= 1, got {workers!r}")
     runner = chunk_runner or run_chunk
+    check_run(campaign, chunk_size, workers, scheduler)
     manifest = _prepare_folder(folder, campaign, chunk_size, fresh)
     pending = _pending(folder, manifest)
     done_cases = campaign.n_cases - sum(manifest["chunks"][i]["stop"] - manifest["chunks"][i]["start"] for i in pending)
@@ -207,16 +249,11 @@ def _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner
 def merge_chunks(folder, campaign: Campaign | None = None) -> Path:
     """Concatenate the chunk files along ``case`` into ``results.nc`` (chunks are in case order,
     so the merged case numbers are the campaign's)."""
-    import xarray as xr
-
-    from ..dataset import concatenate_cases, write_netcdf
+    from ..dataset import concatenate_cases, open_results, write_netcdf
 
     folder = Path(folder)
     manifest = read_manifest(folder)
-    parts = []
-    for chunk in manifest["chunks"]:
-        with xr.open_dataset(folder / chunk["file"], engine="netcdf4") as part:
-            parts.append(part.load())
+    parts = [open_results(folder / chunk["file"]) for chunk in manifest["chunks"]]
     merged = concatenate_cases(parts)
     if campaign is not None:
         merged.attrs["campaign_file"] = campaign.text

@@ -1,0 +1,137 @@
+"""CF-1.11 conformance of every kind of file tlp_ti writes, judged by the IOOS compliance checker
+(high and medium priority), and the time axis those files carry."""
+
+import textwrap
+
+import netCDF4
+import numpy as np
+import pytest
+
+import tlp_ti
+from tlp_ti.campaigns import load_campaign, run_campaign
+from tlp_ti.dataset import SIMULATION_EPOCH, TIME_UNITS
+from tlp_ti.paper import PaperOutput, run_paper_study
+
+suite_module = pytest.importorskip("compliance_checker.suite", reason="compliance-checker is not installed (pip install -e '.[test]')")
+
+CHECKER = "cf:1.11"
+MEDIUM = 2
+
+# compliance-checker 6.1 takes np.diff of every coordinate variable, which raises on the string
+# coordinate "model"; the numeric coordinates' monotonicity is asserted here instead.
+KNOWN_CHECKER_ERRORS = {"check_coordinate_variables_strict_monotonicity": "unsupported operand type(s) for -: 'str' and 'str'"}
+
+CAMPAIGN = """
+[campaign]
+name = "cf"
+seed = 3
+duration = 120.0
+spinup = 20.0
+
+[tether]
+length = [300.0, 600.0]
+drag_coefficient = { distribution = "uniform", low = 1.0, high = 1.5 }
+
+[sea]
+spectrum = "jonswap"
+significant_height = 10.0
+peak_period = 12.0
+realizations = 2
+
+[solver]
+nodes = 20
+
+[output]
+history_interval = 1.0
+"""
+
+
+def failures(results):
+    """(priority, section, messages) of every failed result at medium priority or above."""
+    found = []
+    for result in results:
+        value = result.value
+        passed = value if isinstance(value, bool) else value[0] >= value[1]
+        if not passed and result.weight >= MEDIUM:
+            found.append((result.weight, result.name, result.msgs))
+        found.extend(failures(getattr(result, "children", None) or []))
+    return found
+
+
+def check(path):
+    suite = suite_module.CheckSuite()
+    suite.load_all_available_checkers()
+    if CHECKER not in suite.checkers:
+        pytest.skip(f"this compliance-checker has no {CHECKER} checker")
+    dataset = suite.load_dataset(str(path))
+    try:
+        if hasattr(suite, "run_all"):
+            groups = suite.run_all(dataset, [CHECKER], skip_checks=[])
+        else:
+            groups = suite.run(dataset, [], CHECKER)
+    finally:
+        dataset.close()
+    results, errors = groups[CHECKER]
+    unexpected = {name: str(error[0]) for name, error in errors.items() if KNOWN_CHECKER_ERRORS.get(name) != str(error[0])}
+    return failures(results), unexpected
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("cf")
+    study = run_paper_study(folder / "paper", output=PaperOutput(frequency_periods=4, figures=False))
+    base = tlp_ti.paper_case(**{"sea.spectrum": "jonswap", "tether.length": 300.0, "solver.nodes": 20})
+    statistics = tlp_ti.simulate(
+        [base, base.with_values({"sea.realization": 1})], duration=200.0, history_interval=0.5, history=False, spinup=20.0, snapshot_times=[100.0]
+    )
+    paths = {
+        "paper_1985.nc": study.paths["paper_1985.nc"],
+        "frequency_study.nc": study.paths["frequency_study.nc"],
+        "statistics.nc": tlp_ti.write_netcdf(statistics, folder / "statistics.nc"),
+    }
+    # histories and per-case random-sea statistics, as studies/depth_sweep.toml writes them
+    campaign = folder / "campaign.toml"
+    campaign.write_text(textwrap.dedent(CAMPAIGN))
+    paths["results.nc"] = run_campaign(load_campaign(campaign), folder / "campaign", chunk_size=3, progress=False)
+    paths["chunk"] = folder / "campaign" / "chunks" / "chunk-00001.nc"
+    return paths
+
+
+# The chunks hold the same variables as results.nc; the checker takes about 10 s a file.
+@pytest.mark.parametrize("name", ["paper_1985.nc", "frequency_study.nc", "statistics.nc", "results.nc"])
+def test_no_high_or_medium_priority_cf_failures(files, name):
+    found, unexpected = check(files[name])
+    assert found == [], found
+    assert unexpected == {}, unexpected
+
+
+@pytest.mark.parametrize("name", ["paper_1985.nc", "frequency_study.nc", "statistics.nc", "results.nc", "chunk"])
+def test_coordinate_variables_are_monotonic_with_no_fill_value(files, name):
+    with netCDF4.Dataset(files[name]) as nc:
+        coordinates = [nc.variables[d] for d in nc.dimensions if d in nc.variables and nc.variables[d].dimensions == (d,)]
+        numeric = [v for v in coordinates if v.dtype != str]
+        assert numeric
+        for variable in numeric:
+            assert "_FillValue" not in variable.ncattrs(), variable.name
+            steps = np.diff(np.asarray(variable[:], dtype=float))
+            assert np.all(steps > 0) or np.all(steps < 0), variable.name
+
+
+def test_time_axes_count_seconds_from_a_nominal_start_and_read_back_as_seconds(files):
+    assert TIME_UNITS == f"seconds since {SIMULATION_EPOCH}"
+    with netCDF4.Dataset(files["paper_1985.nc"]) as nc:
+        for name in ("time", "snapshot_time"):
+            variable = nc.variables[name]
+            assert variable.units == TIME_UNITS and variable.standard_name == "time", name
+            assert variable.calendar == "proleptic_gregorian" and variable.units_metadata == "leap_seconds: none", name
+            assert SIMULATION_EPOCH in variable.comment, name
+        assert nc.variables["time"][0] == 0.0 and nc.variables["time"][-1] == 270.0
+    with netCDF4.Dataset(files["statistics.nc"]) as nc:
+        assert nc.variables["spectral_time"].units == TIME_UNITS
+    paper = tlp_ti.open_results(files["paper_1985.nc"])
+    assert paper.time.dtype == np.float64 and paper.time.values[0] == 0.0 and paper.time.values[-1] == 270.0
+    assert paper.sel(time=slice(180.0, 270.0)).sizes["time"] == 361
+    assert paper.snapshot_time.dtype == np.float64
+    assert tlp_ti.open_results(files["statistics.nc"]).spectral_time.dtype == np.float64
+    campaign = tlp_ti.open_results(files["results.nc"])
+    assert campaign.time.values[-1] == 120.0 and campaign.time.attrs["units"] == TIME_UNITS
