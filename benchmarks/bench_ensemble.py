@@ -1,9 +1,10 @@
 """Random-sea ensemble in statistics mode: wall time and peak memory, one JSON line.
 
-    python benchmarks/bench_ensemble.py [--cases 1000] [--duration 10800] [--nodes 60] [--engine taichi]
+    python benchmarks/bench_ensemble.py [--cases 1000] [--duration 10800] [--nodes 60] [--engine taichi] [--fatigue]
 
 JONSWAP (Hs 12 m, Tp 14 s) sea, a different realization per case, curved and straight models,
-statistics only (no time histories). Reports the wall time of the whole ``simulate`` call, the
+statistics only (no time histories); ``--fatigue`` also counts the top connection's rainflow
+cycles at every time step. Reports the wall time of the whole ``simulate`` call, the
 part spent synthesising the waves (FFT) and the peak resident memory of the process.
 """
 
@@ -21,6 +22,7 @@ def main(argv=None):
     parser.add_argument("--duration", type=float, default=10800.0)
     parser.add_argument("--nodes", type=int, default=60)
     parser.add_argument("--engine", choices=("taichi", "numpy"), default="taichi")
+    parser.add_argument("--fatigue", action="store_true", help="count rainflow cycles of the top slope at every step")
     args = parser.parse_args(argv)
 
     import tlp_ti
@@ -36,7 +38,7 @@ def main(argv=None):
     if args.engine == "taichi":
         # Compile for the fields of one sub-batch outside the timing, as a long campaign would.
         batch = engine.cases_per_batch(cases, ("curved", "straight"), args.duration, 0.5, history=False)
-        tlp_ti.simulate(cases[:batch], duration=10.0, history_interval=0.5, history=False)
+        tlp_ti.simulate(cases[:batch], duration=10.0, history_interval=0.5, history=False, fatigue=args.fatigue)
 
     synthesis_seconds = 0.0
     original = packing._wave_table
@@ -50,7 +52,9 @@ def main(argv=None):
 
     packing._wave_table = timed_wave_table
     started = time.perf_counter()
-    ds = tlp_ti.simulate(cases, duration=args.duration, history_interval=0.5, history=False, spinup=300.0, engine=args.engine)
+    ds = tlp_ti.simulate(
+        cases, duration=args.duration, history_interval=0.5, history=False, spinup=300.0, engine=args.engine, fatigue=args.fatigue
+    )
     wall = time.perf_counter() - started
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     steps = int(round(args.duration / float(ds.solver_time_step[0])))
@@ -58,6 +62,7 @@ def main(argv=None):
         json.dumps(
             {
                 "engine": args.engine,
+                "fatigue": args.fatigue,
                 "cases": args.cases,
                 "models": 2,
                 "nodes": args.nodes,

@@ -336,3 +336,51 @@ def test_cycle_counting_stays_in_bounds_under_taichi_debug_mode():
         cases, duration=60.0, models=["curved", "straight", "prescribed"], history=False, history_interval=0.5, spinup=10.0, fatigue=True
     )
     np.testing.assert_array_equal(checked, ds.top_slope_cycles.values)
+
+
+CAMPAIGN = """
+[campaign]
+duration = 400.0
+spinup = 100.0
+[sea]
+spectrum = "jonswap"
+realizations = 2
+[solver]
+nodes = 20
+[fatigue]
+wohler_exponents = [3, 5]
+curve = CURVE
+stress_per_newton = FACTOR
+"""
+
+
+def test_a_campaign_with_a_fatigue_section_counts_cycles_and_sums_the_damage(tmp_path):
+    from tlp_ti.campaigns.config import load_campaign
+    from tlp_ti.campaigns.runner import run_campaign
+
+    path = tmp_path / "fatigue.toml"
+    path.write_text(CAMPAIGN.replace("CURVE", '"DNV-F-air"').replace("FACTOR", "1e-4"))
+    campaign = load_campaign(path)
+    results = tlp_ti.open_results(run_campaign(campaign, tmp_path / "out", chunk_size=1, progress=False))
+    assert results.wohler_exponent.values.tolist() == [3.0, 5.0]
+    direct = tlp_ti.simulate(
+        [campaign.case(i)[0] for i in range(2)], duration=400.0, history_interval=0.5, history=False, spinup=100.0,
+        fatigue=CycleCounting(wohler_exponents=[3, 5]),
+    )
+    np.testing.assert_array_equal(results.top_slope_cycles.values, direct.top_slope_cycles.values)
+    expected = fatigue.fatigue_damage(direct, "DNV-F-air", stress_per_newton=1e-4)
+    np.testing.assert_allclose(results.fatigue_damage.values, expected.fatigue_damage.values, rtol=1e-12)
+    assert results.attrs["sn_curve"] == "DNV-F-air"
+
+
+@pytest.mark.parametrize(
+    "curve, factor, key",
+    [('"DNV-Z-air"', "1e-4", "fatigue.curve"), ('{log10_a = 12.0, m = -3.0}', "1e-4", "fatigue.curve.m"), ('"DNV-D-air"', "-1e-4", "fatigue.stress_per_newton")],
+)
+def test_bad_fatigue_input_in_a_campaign_exits_2_and_writes_nothing(tmp_path, curve, factor, key):
+    path = tmp_path / "bad.toml"
+    path.write_text(CAMPAIGN.replace("CURVE", curve).replace("FACTOR", factor))
+    done = tlp_ti_command("run", str(path), "-o", "out", "--no-progress", cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert f"bad.toml: {key}: must be" in done.stderr
+    assert not (tmp_path / "out").exists()

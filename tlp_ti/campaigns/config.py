@@ -43,10 +43,16 @@ else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
 CASE_SECTIONS = ("platform", "tether", "sea", "current", "motion", "solver")
-SECTIONS = ("campaign",) + CASE_SECTIONS + ("output",)
+SECTIONS = ("campaign",) + CASE_SECTIONS + ("output", "fatigue")
 CAMPAIGN_KEYS = ("name", "seed", "models", "duration", "spinup", "zip")
 OUTPUT_KEYS = ("history_interval", "spectral_interval")
+# [fatigue]: the section counts the top connection's rainflow cycles; with a curve, the damage too
+FATIGUE_KEYS = ("wohler_exponents", "gate", "reference_cycles", "curve", "stress_per_newton", "stress_per_radian")
 DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("median", "sigma")}
+# Output sampling when the file asks for statistics only.
+STATISTICS_INTERVAL = 0.5
+# Set per case from campaign.seed and sea.realizations, so never given in a file.
+DERIVED_KEYS = {"sea.seed": "campaign.seed", "sea.realization": "sea.realizations"}
 
 
 class CampaignError(ValueError):
@@ -70,7 +76,7 @@ def _case_keys() -> list[str]:
 
 
 CASE_KEYS = _case_keys()
-ALL_KEYS = [f"campaign.{k}" for k in CAMPAIGN_KEYS] + CASE_KEYS + [f"output.{k}" for k in OUTPUT_KEYS]
+ALL_KEYS = [f"campaign.{k}" for k in CAMPAIGN_KEYS] + CASE_KEYS + [f"output.{k}" for k in OUTPUT_KEYS] + [f"fatigue.{k}" for k in FATIGUE_KEYS]
 
 
 @dataclass
@@ -90,6 +96,15 @@ class Campaign:
     axes: list = field(default_factory=list)  # [(keys tuple, list of value tuples)]
     sampled: dict = field(default_factory=dict)  # dotted key -> distribution table
     realizations: int = 1
+    fatigue: dict | None = None  # the [fatigue] section, validated; None: no cycle counting
+
+    def cycle_counting(self):
+        """The cycle-counting settings of the [fatigue] section, or False."""
+        from ..engine.collectors import CycleCounting
+
+        if self.fatigue is None:
+            return False
+        return CycleCounting(**{k: v for k, v in self.fatigue.items() if k in ("wohler_exponents", "gate", "reference_cycles")})
 
     @property
     def n_combinations(self) -> int:
@@ -179,6 +194,8 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
             key = f"{section}.{name}"
             if key not in ALL_KEYS:
                 raise CampaignError(file, key, "is not a known key" + _did_you_mean(key))
+            if key in DERIVED_KEYS:
+                raise CampaignError(file, key, f"is set for each case from {DERIVED_KEYS[key]}: give that instead")
             flat[key] = value
 
     def setting(name, default, kind, check):
@@ -220,6 +237,14 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
             raise CampaignError(file, key, f"must be a number > 0 s, got {value!r}")
     if history_interval is not None and history_interval > duration:
         raise CampaignError(file, "output.history_interval", f"must be <= campaign.duration = {duration:g} s, got {history_interval!r}")
+    if history_interval is None and duration < STATISTICS_INTERVAL:
+        raise CampaignError(
+            file, "campaign.duration", f"must be >= {STATISTICS_INTERVAL:g} s (the sampling of statistics), got {duration!r}"
+        )
+    if spectral_interval > duration:
+        raise CampaignError(file, "output.spectral_interval", f"must be <= campaign.duration = {duration:g} s, got {spectral_interval!r}")
+
+    fatigue = _check_fatigue(file, {key.partition(".")[2]: flat.pop(key) for key in list(flat) if key.startswith("fatigue.")}, "fatigue" in document)
 
     realizations = flat.pop("sea.realizations", 1)
     if isinstance(realizations, bool) or not isinstance(realizations, int) or realizations < 1:
@@ -236,6 +261,7 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
         history_interval=None if history_interval is None else float(history_interval),
         spectral_interval=float(spectral_interval),
         realizations=realizations,
+        fatigue=fatigue,
     )
     in_zip = {}
     for group_index, group in enumerate(zipped):
@@ -271,6 +297,27 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
     for index in range(campaign.n_cases):
         campaign.case(index)
     return campaign
+
+
+def _check_fatigue(file, values: dict, present: bool):
+    """The [fatigue] section checked by the library's own rules, errors named by file and key."""
+    from ..engine.collectors import CycleCounting
+    from ..reliability.fatigue import sn_curve, stress_factor
+
+    if not present:
+        return None
+    try:
+        CycleCounting(**{k: v for k, v in values.items() if k in ("wohler_exponents", "gate", "reference_cycles")})
+        if "curve" in values:
+            sn_curve(values["curve"])
+            stress_factor(1.0, values.get("stress_per_radian", 0.0), values.get("stress_per_newton", 0.0))
+        elif "stress_per_newton" in values or "stress_per_radian" in values:
+            raise ParameterError("fatigue.curve", None, "given where a stress factor is (an S-N preset name or a table)")
+    except ParameterError as error:
+        raise CampaignError(file, error.key, f"must be {error.requirement}, got {error.value!r}") from None
+    except TypeError as error:
+        raise CampaignError(file, "fatigue", f"has a value of the wrong type ({error})") from None
+    return dict(values)
 
 
 def _check_distribution(file, key, table):
