@@ -62,6 +62,7 @@ def _parser() -> argparse.ArgumentParser:
         "--set output.analysis_window=[180,270] (sections tether, platform, sea, current, motion, solver, output; repeatable)",
     )
     paper.add_argument("--arch", default="cpu", help="cpu, cuda or auto")
+    paper.add_argument("--no-progress", action="store_true", help="no progress bars (shown only on a terminal anyway)")
 
     run = commands.add_parser("run", help="run a campaign file (TOML) into OUTDIR, resuming what is done")
     run.add_argument("file", help="campaign file, e.g. studies/depth_sweep.toml")
@@ -89,6 +90,13 @@ def _parser() -> argparse.ArgumentParser:
     report = commands.add_parser("report", help="figures and a markdown summary of a finished campaign")
     report.add_argument("folder")
     report.add_argument("--capacity", type=float, help="connection capacity (N) for exceedance probabilities")
+
+    fatigue = commands.add_parser("fatigue", help="Miner's sum of the top connection from a results file with cycle counts")
+    fatigue.add_argument("file", help="NetCDF file of simulate(..., fatigue=True) or a campaign's results.nc")
+    fatigue.add_argument("-o", "--output", required=True, help="NetCDF file to write (fatigue_damage per case and model)")
+    fatigue.add_argument("--curve", default="DNV-D-seawater-cp", help="S-N preset (e.g. DNV-D-air, DNV-F-seawater-cp)")
+    fatigue.add_argument("--stress-per-newton", type=float, default=0.0, help="hot-spot stress per newton of horizontal force per tether (MPa/N)")
+    fatigue.add_argument("--stress-per-radian", type=float, default=0.0, help="hot-spot stress per radian of rotation (MPa/rad)")
     return parser
 
 
@@ -108,7 +116,8 @@ def run_paper(args) -> int:
         raise ParameterError("--arch", args.arch, "one of " + ", ".join(ARCHES))
     init(arch=args.arch)
     command = "tlp-ti " + " ".join(sys.argv[1:]) if sys.argv[1:] else "tlp-ti paper"
-    study = run_paper_study(args.output, case=case, output=output, history=command)
+    progress = not args.no_progress and sys.stderr.isatty()
+    study = run_paper_study(args.output, case=case, output=output, history=command, progress=progress)
     for path in study.paths.values():
         print(f"wrote {path}")
     window = study.summary.isel(case=0)
@@ -202,12 +211,31 @@ def report_command(args) -> int:
     return 0
 
 
+def fatigue_command(args) -> int:
+    from .dataset import open_results, write_netcdf
+    from .reliability.fatigue import fatigue_damage, sn_curve
+
+    curve = sn_curve(args.curve)
+    if not Path(args.file).exists():
+        raise FileNotFoundError(f"{args.file} not found")
+    damage = fatigue_damage(open_results(args.file), curve, stress_per_radian=args.stress_per_radian, stress_per_newton=args.stress_per_newton)
+    print(f"wrote {write_netcdf(damage, args.output)}")
+    return 0
+
+
 def main(argv=None) -> int:
     from .campaigns.config import CampaignError
 
     parser = _parser()
     args = parser.parse_args(argv)
-    commands = {"paper": run_paper, "run": run_campaign_command, "status": status_command, "report": report_command, "site": site_command}
+    commands = {
+        "paper": run_paper,
+        "run": run_campaign_command,
+        "status": status_command,
+        "report": report_command,
+        "site": site_command,
+        "fatigue": fatigue_command,
+    }
     try:
         return commands[args.command](args)
     except (ParameterError, CampaignError) as error:

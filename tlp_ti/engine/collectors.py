@@ -84,8 +84,8 @@ class StatisticsCollector:
 
 
 # Range bins of the cycle histograms: log-spaced, RANGE_BINS_PER_DECADE per decade between the
-# limits, plus one bin below (down to 0) and one above (up to inf). 20 per decade keep the damage
-# of a smooth range distribution within ~1.5 % at m = 5 (bin-centre rule; see reliability.fatigue).
+# limits, plus one bin below (down to 0) and one above (up to inf). With the sum of the ranges in
+# each bin, 20 per decade keep the damage from the bins within ~1 % at m = 5 (reliability.fatigue).
 RANGE_BINS_PER_DECADE = 20
 SLOPE_RANGE_LIMITS = (1.0e-8, 1.0)  # rad: below, a cycle's damage is nil; above, the row has diverged
 FORCE_RANGE_LIMITS = (1.0, 1.0e8)  # N per tether
@@ -151,7 +151,9 @@ class CycleCollector:
         self.exponents = np.array(counting.wohler_exponents)
         self.keep_reversals = keep_reversals
         self.reversals = [[] for _ in range(packed.n_rows)] if keep_reversals else None
-        self.histograms = None  # (row, quantity (slope, force), bin) cycles, half cycles as 0.5
+        # (row, 4, bin): cycles of the slope and of the force (half cycles 0.5), then the sums of
+        # their ranges (half cycles weighted 0.5)
+        self.histograms = None
         self.moments = None  # (row, exponent) sum n S^m of the slope ranges
         self.full_cycles = None
         self.half_cycles = None

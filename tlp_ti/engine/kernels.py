@@ -423,10 +423,14 @@ def range_bin(edges: ti.template(), quantity, n_bins, value):
 
 @ti.func
 def add_cycle(histograms: ti.template(), moments: ti.template(), totals: ti.template(), edges: ti.template(), exponents: ti.template(), row, n_bins, n_exponents, tension, value_range, weight):
+    # per bin: the cycles and the sum of their ranges, whose mean stands for the bin's cycles
     slope_bin = range_bin(edges, 0, n_bins, value_range)
     histograms[row, 0, slope_bin] = histograms[row, 0, slope_bin] + weight
-    force_bin = range_bin(edges, 1, n_bins, tension * value_range)
+    histograms[row, 2, slope_bin] = histograms[row, 2, slope_bin] + weight * value_range
+    force_range = tension * value_range
+    force_bin = range_bin(edges, 1, n_bins, force_range)
     histograms[row, 1, force_bin] = histograms[row, 1, force_bin] + weight
+    histograms[row, 3, force_bin] = histograms[row, 3, force_bin] + weight * force_range
     for e in range(n_exponents):
         moments[row, e] = moments[row, e] + weight * ti.pow(value_range, exponents[e])
     if weight == 1.0:
@@ -626,7 +630,10 @@ def advance(
                 new_surge, new_velocity, mid_velocity, hydrodynamic_force = platform_step(
                     row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
                 )
-                cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
+                # The next plain step's phase evaluated anew, exactly as a launch that starts at the
+                # next sample does: results do not depend on where a run is cut into launches.
+                if steps_per_sample > 1:
+                    cos_phase, sin_phase = wave_phase(row_float, row, (sample * steps_per_sample + 1) * dt, new_surge)
                 acceleration = (new_velocity - velocity_half) / dt
                 slope = top_slope(model, surge, below_top, length, dz, tension, mass, drag, acceleration, mid_velocity)
                 energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge
