@@ -9,8 +9,10 @@ tethers.
 The site: an hourly (Hs, Tz) record (default: dataset A of the environmental-contour benchmark,
 ``studies/data/``), fitted with virocon's OMAE2020 joint model; one-hour sea states throughout.
 Long-term: the joint model in bins of 0.5 m x 0.5 s (full size) reaching where the 100-year value
-is decided, a pilot of 3 one-hour JONSWAP seas per bin, then 10 seas in the bins that carry 99 %
-of the 100-year exceedance; Gumbel short-term laws per bin; bootstrap intervals over the seeds.
+is decided; a pilot of 3 one-hour JONSWAP seas per bin, row by row of Hs from the top down until the
+rows below provably add less than 1 % of the 100-year exceedance (if the load grows with Hs), then
+10 seas in the bins that carry 99 % of it; Gumbel short-term laws per bin; bootstrap intervals over
+the seeds.
 Contour: 6 points on the 100-year IFORM contour where Hs is highest, 10 seas each, the 90 %
 fractile of the one-hour maximum. The connection load is the largest magnitude of the restoring
 force n T dy/dz(L) of all tethers (divide by 16 for one tether); the paper's current acts.
@@ -102,7 +104,9 @@ def main(argv=None):
         contour_seconds = time.perf_counter() - started
         straight_design = float(analysis.n_year_load.sel(model="straight", return_period=RETURN_PERIOD))
         reliability = lt.failure_probability(analysis, capacity_median=straight_design, capacity_cov=CAPACITY_COV)
-        for name, ds in ((f"long_term_{length:g}m.nc", analysis), (f"contour_{length:g}m.nc", contour), (f"long_term_cases_{length:g}m.nc", results)):
+        # The per-case file keeps the statistics, not the decimated series kept for spectra.
+        cases_file = results.drop_vars([name for name in results.data_vars if "spectral_time" in results[name].dims])
+        for name, ds in ((f"long_term_{length:g}m.nc", analysis), (f"contour_{length:g}m.nc", contour), (f"long_term_cases_{length:g}m.nc", cases_file)):
             ds.attrs.setdefault("Conventions", CONVENTIONS)
             write_netcdf(ds, folder / name)
         exceedance_contributions(analysis, folder / f"fig_contributions_{length:g}m.png", RETURN_PERIOD)

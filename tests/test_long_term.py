@@ -238,8 +238,27 @@ def test_a_small_long_term_run_end_to_end(fitted_a):
     base = tlp_ti.paper_case(**{"tether.length": 300.0, "sea.water_depth": 335.0, "solver.node_spacing": 20.0})
     results, analysis = lt.run_long_term(base, bins, seeds=4, pilot_seeds=3, window=300.0, spinup=100.0, return_periods=[100.0], n_bootstrap=20)
     assert (results.status.values == 0).all()
-    assert set(np.unique(analysis.bin_seeds.values)) <= {3, 4} and (analysis.bin_seeds.values == 4).any()
+    assert set(np.unique(analysis.bin_seeds.values)) <= {0, 3, 4} and (analysis.bin_seeds.values == 4).any()
+    skipped = analysis.bin_seeds.values == 0
+    assert (bins.significant_height[skipped] < analysis.attrs["skipped_rows_below_hs"]).all()
+    assert analysis.attrs["skipped_rows_relative_bound"] <= 0.01
     values = analysis.n_year_load.sel(return_period=100.0)
     assert np.isfinite(values).all()
     assert (analysis.n_year_load_low <= analysis.n_year_load).all() and (analysis.n_year_load <= analysis.n_year_load_high).all()
     assert analysis.attrs["window_to_state_power"] == 12.0
+
+
+def test_the_bound_on_unsimulated_lower_rows_holds_for_a_load_growing_with_hs():
+    """Bins whose loads grow with Hs: the bound from the lowest simulated row is at least the
+    exceedance the lower rows really add at the N-year load."""
+    bins = weibull_sea_state_bins(step=0.5)
+    results = fake_results(bins.significant_height, seeds=40)
+    simulated = bins.significant_height >= 4.0
+    partial = results.isel(case=np.flatnonzero(simulated[results["bin"].values]))
+    analysis = lt.long_term_analysis(partial, bins, [100.0], n_bootstrap=0)
+    bound = lt.lower_rows_bound(analysis, bins, simulated)
+    value = float(analysis.n_year_load.sel(model="curved", return_period=100.0))
+    location, scale = short_term(bins.significant_height[~simulated])
+    true = float((bins.probability[~simulated] * scipy.stats.gumbel_r.sf(value, location, scale)).sum())
+    assert true <= bound < 1e-3 * site.exceedance_probability(100, 1.0)
+    assert lt.lower_rows_bound(analysis, bins, np.ones(bins.n_bins, dtype=bool)) == 0.0

@@ -582,6 +582,35 @@ def important_bins(long_term: xr.Dataset, share: float = 0.99) -> np.ndarray:
     return np.array(sorted(chosen), dtype=np.int64)
 
 
+def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.ndarray) -> float:
+    """An upper bound on the exceedance probability per state, at each model's N-year load
+    (longest return period), that the bins not yet simulated can add, all of them below the
+    lowest simulated Hs row: if the largest load of a sea state does not decrease with Hs at a
+    given Tz, a lower bin exceeds that load no more often than the simulated bin above it at
+    its Tz, or, where the row has no bin at that Tz, than the row's most exceeded bin. Largest
+    over the models."""
+    remaining = ~simulated
+    if not remaining.any():
+        return 0.0
+    lowest = bins.significant_height[simulated].min()
+    row = simulated & (bins.significant_height == lowest)
+    bound = 0.0
+    for model in analysis["model"].values:
+        value = float(analysis["n_year_load"].sel(model=model).isel(return_period=-1))
+        if not math.isfinite(value):
+            return math.inf
+        location = analysis["short_term_location"].sel(model=model).values
+        scale = analysis["short_term_scale"].sel(model=model).values
+        power = float(analysis.attrs["window_to_state_power"])
+        z = (value - state_location(location[row], scale[row], power)) / scale[row]
+        survival = np.where(np.isfinite(z), -np.expm1(-np.exp(-np.clip(z, -700, 700))), 1.0)
+        by_period = dict(zip(bins.zero_crossing_period[row], survival))
+        worst = float(survival.max())
+        above = np.array([by_period.get(t, worst) for t in bins.zero_crossing_period[remaining]])
+        bound = max(bound, float((bins.probability[remaining] * above).sum()))
+    return bound
+
+
 def run_long_term(
     base,
     bins: SeaStateBins,
@@ -594,31 +623,61 @@ def run_long_term(
     models=("curved", "straight"),
     n_bootstrap: int = 200,
     sea_seed: int = 0,
+    rows_per_step: int = 4,
+    relative_bound: float = 0.01,
     progress=None,
 ):
-    """The full long-term analysis of ``base`` over ``bins``: ``pilot_seeds`` random seas in every
-    bin, then ``seeds`` in the bins that make ``share`` of the longest return period's
-    exceedance (the rest keep their pilot seeds: together they carry at most ``1 - share`` of
-    it). Returns (the per-case results, the long-term Dataset)."""
+    """The full long-term analysis of ``base`` over ``bins``, spending cases where they matter.
+
+    Pilot: ``pilot_seeds`` random seas per bin, row by row of Hs from the top down
+    (``rows_per_step`` rows at a time), until the bins below can add at most ``relative_bound``
+    of the longest return period's exceedance (:func:`lower_rows_bound`; it assumes the largest
+    load does not decrease with Hs at a given Tz) -- those bins are skipped and the bound is
+    recorded. Then ``seeds`` seas in the bins that carry ``share`` of that exceedance (the rest
+    keep their pilot seeds: together they carry at most ``1 - share`` of it). Returns (the
+    per-case results, the long-term Dataset)."""
+    from ..dataset import concatenate_cases
+
     seeds = check_integer("seeds", seeds, ge=3, le=100000)
     pilot_seeds = check_integer("pilot_seeds", pilot_seeds, ge=3, le=seeds)
     share = check_number("share", share, gt=0, le=1)
+    rows_per_step = check_integer("rows_per_step", rows_per_step, ge=1, le=10000)
+    relative_bound = check_number("relative_bound", relative_bound, gt=0, le=1)
     heights, periods = bins.significant_height, bins.zero_crossing_period
-    cases, coordinates = sea_state_cases(base, heights, periods, pilot_seeds, sea_seed, stride=seeds)
-    results = simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)
-    results = results.rename({"point": "bin"})
-    analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=0)
+    target = exceedance_probability(float(np.max(return_periods)), bins.state_duration)
+    rows = np.unique(heights)[::-1]
+    simulated = np.zeros(bins.n_bins, dtype=bool)
+    parts, bound = [], math.inf
+    for first in range(0, rows.size, rows_per_step):
+        chosen = np.flatnonzero(np.isin(heights, rows[first : first + rows_per_step]))
+        cases, coordinates = sea_state_cases(base, heights[chosen], periods[chosen], pilot_seeds, sea_seed, points=chosen, stride=seeds)
+        parts.append(simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress).rename({"point": "bin"}))
+        simulated[chosen] = True
+        results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
+        analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=0)
+        bound = lower_rows_bound(analysis, bins, simulated)
+        if bound <= relative_bound * target:
+            break
     if seeds > pilot_seeds:
         chosen = important_bins(analysis, share)
         cases, coordinates = sea_state_cases(base, heights[chosen], periods[chosen], seeds, sea_seed, points=chosen, skip=pilot_seeds)
-        more = simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress).rename({"point": "bin"})
-        from ..dataset import concatenate_cases
-
-        results = concatenate_cases([results, more])
-        order = np.lexsort((results["sea_realization"].values, results["bin"].values))
-        results = results.isel(case=order).assign_coords(case=np.arange(results.sizes["case"]))
+        parts.append(simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress).rename({"point": "bin"}))
+    results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
+    order = np.lexsort((results["sea_realization"].values, results["bin"].values))
+    results = results.isel(case=order).assign_coords(case=np.arange(results.sizes["case"]))
     analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=n_bootstrap)
-    analysis.attrs.update({"pilot_seeds": pilot_seeds, "seeds": seeds, "share": share})
+    bound = lower_rows_bound(analysis, bins, simulated)
+    analysis.attrs.update(
+        {
+            "pilot_seeds": pilot_seeds,
+            "seeds": seeds,
+            "share": share,
+            "skipped_rows_below_hs": float(heights[simulated].min()),
+            "skipped_rows_exceedance_bound": bound,
+            "skipped_rows_relative_bound": bound / target,
+            "skipped_rows_assumption": "the largest load in a sea state does not decrease with Hs at a given Tz",
+        }
+    )
     return results, analysis
 
 
