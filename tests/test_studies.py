@@ -55,3 +55,23 @@ def test_reliability_refuses_a_bad_probability(tmp_path):
     assert done.returncode == 2
     assert "--probability must be in (0, 1)" in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_long_term_reliability_small(tmp_path):
+    done = run_study("long_term_reliability.py", "-o", str(tmp_path))
+    assert done.returncode == 0, done.stderr
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"site.nc", "long_term_300m.nc", "contour_300m.nc", "long_term_summary.nc", "long_term_summary.md", "fig_long_term.png", "fig_site.png"} <= names
+    analysis = tlp_ti.open_results(tmp_path / "long_term_300m.nc")
+    assert np.isfinite(analysis.n_year_load).all()
+    assert (analysis.n_year_load_low <= analysis.n_year_load).all() and (analysis.n_year_load <= analysis.n_year_load_high).all()
+    # the 100-year load lies above the 1-year load, for both models
+    assert (analysis.n_year_load.sel(return_period=100.0) > analysis.n_year_load.sel(return_period=1.0)).all()
+    assert "| 300 m |" in done.stdout
+
+
+def test_long_term_reliability_refuses_a_bad_site(tmp_path):
+    (tmp_path / "bad.csv").write_text("hs,tz\n1,5\n")
+    done = run_study("long_term_reliability.py", "-o", str(tmp_path / "out"), "--site", str(tmp_path / "bad.csv"))
+    assert done.returncode == 2 and "at least 200 valid sea states" in done.stderr
+    assert not (tmp_path / "out").exists()
