@@ -116,3 +116,10 @@ def test_bad_site_sections_are_named_and_exit_2(folder, capsys, change, named):
     error = capsys.readouterr().err
     assert "site.toml" in error and ("site" in error or "sea." in error)
     assert not out.exists()
+
+
+def test_the_example_site_campaign_parses():
+    campaign = load_campaign(Path(__file__).resolve().parents[1] / "studies" / "site_campaign.toml")
+    assert campaign.population_keys == ["tether_length", "sea_water_depth"]
+    assert "tether.drag_coefficient" in campaign.sampled
+    assert campaign.n_cases == 2 * campaign.site.states.n_states * 5
