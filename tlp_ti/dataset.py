@@ -323,6 +323,7 @@ VARIABLES: dict[str, dict] = {
     "annual_exceedance_low": {"units": "1", "long_name": "lower bootstrap bound of the annual exceedance probability"},
     "annual_exceedance_high": {"units": "1", "long_name": "upper bootstrap bound of the annual exceedance probability"},
     "n_year_load": {"units": "N", "long_name": "connection load with the return period (long-term analysis)"},
+    "n_year_load_per_tether": {"units": "N", "long_name": "connection load of one tether with the return period (long-term analysis)"},
     "n_year_load_low": {"units": "N", "long_name": "lower bootstrap bound of the connection load with the return period"},
     "n_year_load_high": {"units": "N", "long_name": "upper bootstrap bound of the connection load with the return period"},
     "exceedance_contribution": {"units": "1", "long_name": "share of the bin in the exceedance probability of the return-period load"},

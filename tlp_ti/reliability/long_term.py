@@ -381,8 +381,12 @@ def long_term_analysis(
             **{f"left_out_{reason}": value for reason, value in bins.left_out.items()},
         }
     )
+    if "tether_count" in results.coords and np.unique(results["tether_count"].values).size == 1:
+        # The connection load of one tether: the tethers share the restoring force equally.
+        ds["n_year_load_per_tether"] = ds["n_year_load"] / float(results["tether_count"].values[0])
+    ds = with_attributes(ds)
     ds["n_year_load"].attrs["exceedance_probability_per_state"] = targets
-    return with_attributes(ds)
+    return ds
 
 
 def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9) -> xr.Dataset:
