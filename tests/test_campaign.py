@@ -296,7 +296,7 @@ def test_a_full_disk_leaves_no_corrupt_file(serial, tmp_path, monkeypatch):
         (("peak_period = [12.0, 14.0]", "peak_perod = [12.0, 14.0]"), "sea.peak_perod: is not a known key (did you mean sea.peak_period?)"),
         (("[solver]", "[solvr]"), "solvr: is not a section; sections are campaign, platform"),
         (("nodes = 20", 'nodes = "twenty"'), "solver.nodes: must be an integer >= 4 and <= 20000, got 'twenty'"),
-        (("significant_height = 10.0", "significant_height = -10.0"), "sea.significant_height: must be >= 0 m, got -10.0"),
+        (("significant_height = 10.0", "significant_height = -10.0"), "sea.significant_height: must be > 0 m, got -10.0"),
         (("length = [300.0, 600.0]", "length = []"), "tether.length: is an empty sweep"),
         (("length = [300.0, 600.0]", "length = [300.0, -600.0]"), "tether.length: must be > 0 m, got -600.0"),
         (("spectrum = \"jonswap\"", "spectrum = \"jonswop\""), "sea.spectrum: must be one of 'regular', 'jonswap'"),

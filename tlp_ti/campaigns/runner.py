@@ -48,8 +48,8 @@ def check_run(campaign: Campaign, chunk_size: int, workers: int | None = None, s
         for number, (start, stop) in enumerate(chunk_ranges(campaign.n_cases, chunk_size)):
             preflight(
                 cases[start:stop], campaign.models, campaign.duration, interval, history=history,
-                spectral_interval=max(campaign.spectral_interval, interval), available=available, keys=keys,
-                label=f"chunk {number} ({stop - start} cases)",
+                spectral_interval=max(campaign.spectral_interval, interval), fatigue=campaign.fatigue is not None,
+                available=available, keys=keys, label=f"chunk {number} ({stop - start} cases)",
             )
     except ParameterError as error:
         raise CampaignError(campaign.file, error.key, f"must be {error.requirement}, got {error.value!r}") from None

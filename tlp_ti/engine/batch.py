@@ -123,12 +123,16 @@ def check_steps(cases, duration: float, history_interval: float, keys=None, labe
     the parameter that makes the time step short (or the duration) and the limit."""
     keys = {**RUN_KEYS, **(keys or {})}
     if not duration / history_interval < MAX_STEPS - 1:
-        shorter = f", or {keys['duration']} <= {history_interval * (MAX_STEPS - 1):.4g} s" if keys["duration"] else ""
-        raise ParameterError(
-            keys["history_interval"] or "output.history_interval",
-            history_interval,
-            f">= {duration / (MAX_STEPS - 1):.3g} s{shorter}: {label} ({duration:g} s) may have at most {MAX_STEPS} samples (32-bit counters)",
-        )
+        longest = history_interval * (MAX_STEPS - 2)
+        limit = f"{label} ({duration:g} s) may have at most {MAX_STEPS} samples (32-bit counters)"
+        if keys["history_interval"] or not keys["duration"]:
+            shorter = f", or {keys['duration']} <= {longest:.4g} s" if keys["duration"] else ""
+            raise ParameterError(
+                keys["history_interval"] or "output.history_interval",
+                history_interval,
+                f">= {duration / (MAX_STEPS - 2):.3g} s{shorter}: {limit}",
+            )
+        raise ParameterError(keys["duration"], duration, f"<= {longest:.4g} s: {limit}, one every {history_interval:g} s")
     n_samples = count_samples(duration, history_interval)
     for index, case in enumerate(cases):
         ratio = history_interval / case.target_time_step

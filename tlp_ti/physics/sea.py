@@ -132,7 +132,13 @@ class Sea:
         check_choice("sea.spectrum", self.spectrum, SPECTRA)
         set_(self, "wave_height", check_number("sea.wave_height", self.wave_height, unit="m", ge=0))
         set_(self, "wave_period", check_number("sea.wave_period", self.wave_period, unit="s", gt=0))
-        set_(self, "significant_height", check_number("sea.significant_height", self.significant_height, unit="m", ge=0))
+        # the parametric spectra (and the default gamma from Tp / sqrt(Hs)) need a sea
+        parametric = self.spectrum in ("jonswap", "pierson-moskowitz")
+        set_(
+            self,
+            "significant_height",
+            check_number("sea.significant_height", self.significant_height, unit="m", **({"gt": 0} if parametric else {"ge": 0})),
+        )
         set_(self, "peak_period", check_number("sea.peak_period", self.peak_period, unit="s", gt=0))
         if self.gamma is not None:
             set_(self, "gamma", check_number("sea.gamma", self.gamma, ge=1, le=7))  # A_gamma of DNV-RP-C205 holds Hs to 1 % up to 7
