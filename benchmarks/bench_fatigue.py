@@ -66,6 +66,9 @@ def main(argv=None):
                 "cpu_s_on": [round(c, 2) for _, c in runs[True]],
                 "wall_ratio_of_medians": round(median[True][0] / median[False][0], 4),
                 "cpu_ratio_of_medians": round(median[True][1] / median[False][1], 4),
+                # the least disturbed run of each: on a shared machine the steadier estimate
+                "cpu_ratio_of_minima": round(min(c for _, c in runs[True]) / min(c for _, c in runs[False]), 4),
+                "cpu_ratio_per_pair_median": round(statistics.median(on[1] / off[1] for on, off in zip(runs[True], runs[False])), 4),
                 "rainflow_cycles_counted": cycles,
                 "peak_memory_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
             }

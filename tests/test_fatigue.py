@@ -384,3 +384,18 @@ def test_bad_fatigue_input_in_a_campaign_exits_2_and_writes_nothing(tmp_path, cu
     assert done.returncode == 2, done.stderr
     assert f"bad.toml: {key}: must be" in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_connection_fatigue_study_small(tmp_path):
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
+    study = [sys.executable, str(REPOSITORY / "studies" / "connection_fatigue.py"), "-o", str(tmp_path / "out")]
+    small = ["--lengths", "300", "900", "--realizations", "2", "--duration", "600", "--spinup", "100"]
+    done = subprocess.run(study + small, capture_output=True, text=True, env=environment, timeout=600)
+    assert done.returncode == 0, done.stderr
+    result = tlp_ti.open_results(tmp_path / "out" / "connection_fatigue.nc")
+    ratio = result.fatigue_damage.sel(model="curved") / result.fatigue_damage.sel(model="straight")
+    # deeper water, more curvature: the straight model misses more of the damage
+    assert float(ratio.isel(case=slice(2, 4)).mean()) > float(ratio.isel(case=slice(0, 2)).mean())
+    assert "| 900 |" in done.stdout
+    bad = subprocess.run(study + ["--curve", "DNV-Q-air"], capture_output=True, text=True, env=environment, timeout=600)
+    assert bad.returncode == 2 and "fatigue.curve" in bad.stderr
