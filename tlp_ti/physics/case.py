@@ -226,7 +226,9 @@ def check_models(models) -> tuple[str, ...]:
 
 def check_run_settings(duration, history_interval, snapshot_times):
     duration = check_number("duration", duration, unit="s", gt=0)
-    history_interval = check_number("output.history_interval", history_interval, unit="s", gt=0, le=duration)
+    history_interval = check_number("output.history_interval", history_interval, unit="s", gt=0)
+    if history_interval > duration:
+        raise ParameterError("output.history_interval", history_interval, f"> 0 and <= {duration:g} s (the duration)")
     if snapshot_times is None:
         snapshot_times = ()
     if isinstance(snapshot_times, (str, bytes, dict)) or not hasattr(snapshot_times, "__iter__"):
