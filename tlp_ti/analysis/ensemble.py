@@ -4,6 +4,8 @@ extremes, exceedance probabilities, bootstrap intervals)."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
@@ -34,16 +36,11 @@ def random_sea_statistics(ds: xr.Dataset, spinup: float = 0.0, segment_duration:
         slope_series = slope_series.rename(spectral_time="time")
     else:
         window = ds.sel(time=slice(spinup, None))
-        summary = xr.Dataset(
-            {
-                "surge_mean": window.surge.mean("time"),
-                "surge_std": window.surge.std("time", ddof=1),
-                "surge_max": window.surge.max("time"),
-                "top_slope_std": window.top_slope.std("time", ddof=1),
-                "restoring_force_std": window.restoring_force.std("time", ddof=1),
-                "restoring_force_max": window.restoring_force.max("time"),
-            }
-        )
+        summary = xr.Dataset()
+        for quantity, wanted in (("surge", ("mean", "std", "max")), ("top_slope", ("std",)), ("restoring_force", ("std", "max"))):
+            values = dict(zip(("mean", "std", "max"), _window_summary(window[quantity])))
+            for suffix in wanted:
+                summary[f"{quantity}_{suffix}"] = values[suffix]
         surge_series, slope_series = window.surge, window.top_slope
     result = summary.copy()
     models = list(ds["model"].values)
@@ -71,6 +68,19 @@ def random_sea_statistics(ds: xr.Dataset, spinup: float = 0.0, segment_duration:
     result["status"] = ds["status"]
     result = result.assign_coords({name: ds[name] for name in ds.coords if ds[name].dims == ("case",)})
     return with_attributes(result)
+
+
+def _window_summary(values: xr.DataArray):
+    """Mean, standard deviation (ddof 1) and maximum along ``time`` of each series, NaN left out,
+    each from that series alone (see :func:`statistics.per_series`)."""
+
+    def summary(series):
+        with warnings.catch_warnings():
+            # an all-NaN series (a diverged case) gives NaN, which says enough
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return np.nanmean(series), np.nanstd(series, ddof=1), np.nanmax(series)
+
+    return statistics.per_series(summary, values, dim="time", output_core_dims=((), (), ()), output_dtypes=[float] * 3)
 
 
 def surge_to_slope_transfer(ds: xr.Dataset, model: str = "curved", spinup: float = 0.0, segment_duration: float | None = None) -> xr.Dataset:

@@ -4,6 +4,11 @@ Spectral estimates are Welch averages from :mod:`scipy.signal` (Hann window, 50 
 ``detrend="constant"``, one-sided densities) along a regularly sampled ``time`` dimension given
 in seconds; every other dimension is kept and computed element by element.
 
+Every per-series estimate is computed from a fresh contiguous 1-D copy of that series alone
+(:func:`per_series`). Batched FFT and reduction paths round differently with the shape and memory
+layout of the batch, so a case's statistics would otherwise change in the last bits with the other
+cases computed beside it (a campaign's chunk size, a Dask worker's share).
+
 Conventions
 -----------
 * Transfer function from an input ``x`` to an output ``y``: ``gain = |P_xy| / P_xx`` (the H1
@@ -87,6 +92,27 @@ def _sampling_interval(da: xr.DataArray, dim: str) -> float:
     return float(dt)
 
 
+def per_series(function, *inputs: xr.DataArray, dim: str, output_core_dims=((),), output_dtypes=None):
+    """``function`` applied to each series along ``dim`` of the broadcast ``inputs``, one call per
+    series on fresh contiguous float64 copies, so that a series' result depends on its own values
+    only: never on the batch's shape, its memory layout or the other series in it. Returns one
+    DataArray per entry of ``output_core_dims`` (a tuple when there are several)."""
+    output_core_dims = [list(core) for core in output_core_dims]
+
+    def one(*series):
+        return function(*(np.array(values, dtype=np.float64, order="C", copy=True) for values in series))
+
+    return xr.apply_ufunc(
+        one,
+        *(x.astype(np.float64) for x in inputs),
+        input_core_dims=[[dim]] * len(inputs),
+        output_core_dims=output_core_dims,
+        vectorize=True,
+        output_dtypes=output_dtypes,
+        keep_attrs=False,
+    )
+
+
 # ------------------------------------------------------------------------------------------------
 # transfer functions
 
@@ -130,25 +156,18 @@ def transfer_function(
     frequency = np.fft.rfftfreq(nperseg, dt)
 
     def estimate(xv, yv):
-        xv, yv = np.broadcast_arrays(xv, yv)
         _, pxy = scipy.signal.csd(xv, yv, **welch_options)
         _, pxx = scipy.signal.welch(xv, **welch_options)
         _, pyy = scipy.signal.welch(yv, **welch_options)
-        _, coherence = scipy.signal.coherence(xv, yv, **welch_options)
         # Bins without input power have no defined gain; NaN says so without a warning per bin.
         with np.errstate(divide="ignore", invalid="ignore"):
             gain = np.abs(pxy) / pxx
+            # scipy.signal.coherence's own formula, from the spectra already at hand
+            coherence = np.abs(pxy) ** 2 / pxx / pyy
         return gain, np.angle(pxy), coherence, pxx, pyy
 
     names = ("gain", "phase", "coherence", "input_spectrum", "output_spectrum")
-    results = xr.apply_ufunc(
-        estimate,
-        x,
-        y,
-        input_core_dims=[[dim], [dim]],
-        output_core_dims=[["frequency"]] * len(names),
-        keep_attrs=False,
-    )
+    results = per_series(estimate, x, y, dim=dim, output_core_dims=[["frequency"]] * len(names), output_dtypes=[float] * len(names))
     ds = xr.Dataset(dict(zip(names, results)))
     ds = ds.assign_coords(frequency=("frequency", frequency, _attributes("frequency")))
     for name in names:
@@ -198,11 +217,19 @@ def energy_weighted_phase_lead(tf: xr.Dataset) -> xr.DataArray:
     of wrapped phases would. Weights where the estimate is undefined (NaN) count as zero, and
     the zero frequency bin is left out; no weight at all gives NaN.
     """
-    weight = (tf["input_spectrum"] * tf["coherence"]).where(tf["frequency"] > 0).fillna(0.0)
-    phasor = np.exp(1j * tf["phase"].fillna(0.0))
-    mean = (weight * phasor).sum("frequency")
-    total = weight.sum("frequency")
-    lead = wrap_periods(xr.apply_ufunc(np.angle, mean) / (2.0 * np.pi)).where(total > 0)
+    positive = (tf["frequency"] > 0).astype(float)
+
+    def lead_of(spectrum, coherence, phase, positive):
+        weight = spectrum * coherence
+        weight[~(positive > 0) | np.isnan(weight)] = 0.0
+        phase = np.where(np.isnan(phase), 0.0, phase)
+        if not weight.sum() > 0:
+            return np.nan
+        return np.angle(np.sum(weight * np.exp(1j * phase))) / (2.0 * np.pi)
+
+    lead = wrap_periods(
+        per_series(lead_of, tf["input_spectrum"], tf["coherence"], tf["phase"], positive, dim="frequency", output_dtypes=[float])
+    )
     lead.name = "energy_weighted_phase_lead"
     lead.attrs = _attributes("energy_weighted_phase_lead")
     return lead
@@ -218,7 +245,9 @@ def _correlation_peak_lag(x: np.ndarray, y: np.ndarray) -> float:
         return np.nan
     x = x - x.mean()
     y = y - y.mean()
-    norm = np.sqrt(np.dot(x, x) * np.dot(y, y))
+    # Not np.dot: a BLAS may split a long dot product between threads, and their number differs
+    # between a serial run and a Dask worker.
+    norm = np.sqrt(np.sum(x * x) * np.sum(y * y))
     if norm == 0.0:
         return np.nan
     # correlate(x, y)[k] = sum_n x[n + k] y[n]: for y[n] = x[n + m] it peaks at k = +m.
@@ -247,16 +276,7 @@ def cross_correlation_lag(x: xr.DataArray, y: xr.DataArray, dim: str = "time") -
     dt_y = _sampling_interval(y, dim)
     if not np.isclose(dt, dt_y, rtol=1e-6, atol=0.0):
         raise ValueError(f"x and y are sampled at different intervals along {dim!r}: {dt} s and {dt_y} s")
-    lag = xr.apply_ufunc(
-        _correlation_peak_lag,
-        x.astype(float),
-        y.astype(float),
-        input_core_dims=[[dim], [dim]],
-        vectorize=True,
-        output_dtypes=[float],
-        keep_attrs=False,
-    )
-    lag = lag * dt
+    lag = per_series(_correlation_peak_lag, x, y, dim=dim, output_dtypes=[float]) * dt
     lag.name = "cross_correlation_lag"
     lag.attrs = _attributes("cross_correlation_lag")
     return lag
