@@ -58,13 +58,11 @@ def test_turning_points_follow_the_reversals_of_the_rainflow_package_and_the_gat
     gate = 2.0
     all_ranges, all_counts = fatigue.rainflow_cycles(series)
     gated_ranges, gated_counts = fatigue.rainflow_cycles(series, gate=gate)
-    big = all_ranges > gate + 1e-12
-    # every full cycle above the gate survives it, with its range
-    full_all = np.sort(all_ranges[big & (all_counts == 1.0)])
-    full_gated = np.sort(gated_ranges[gated_counts == 1.0])
-    assert len(full_gated) >= len(full_all) - 2
-    assert np.isin(full_gated, all_ranges).mean() > 0.99
-    assert gated_ranges.min() > gate
+    big = all_ranges > gate
+    assert big.sum() > 200 and (~big).sum() > 900
+    # the gate takes out the cycles up to its size; every larger one, full or half, keeps its range
+    for weight in (1.0, 0.5):
+        np.testing.assert_array_equal(np.sort(gated_ranges[gated_counts == weight]), np.sort(all_ranges[big & (all_counts == weight)]))
 
 
 def test_a_sine_gives_one_cycle_per_period_of_twice_its_amplitude():
@@ -399,3 +397,13 @@ def test_connection_fatigue_study_small(tmp_path):
     assert "| 900 |" in done.stdout
     bad = subprocess.run(study + ["--curve", "DNV-Q-air"], capture_output=True, text=True, env=environment, timeout=600)
     assert bad.returncode == 2 and "fatigue.curve" in bad.stderr
+
+
+def test_counts_do_not_depend_on_the_sub_batches():
+    cases = [jonswap(**{"sea.realization": r}) for r in range(3)] + [tlp_ti.paper_case(**{"solver.nodes": 30})]
+    options = dict(duration=400.0, history_interval=0.5, spinup=100.0, history=False, fatigue=True)
+    together = tlp_ti.simulate(cases, **options)
+    one_by_one = tlp_ti.simulate(cases, memory_budget=1, **options)
+    for name in ("top_slope_cycles", "tether_force_cycles", "top_slope_range_sum", "full_cycles", "half_cycles", "top_slope_equivalent_range"):
+        np.testing.assert_array_equal(one_by_one[name].values, together[name].values, err_msg=name)
+    np.testing.assert_array_equal(one_by_one.top_slope_range_bounds.values, together.top_slope_range_bounds.values)

@@ -9,10 +9,12 @@ before a run (``preflight``) and ``init`` (``runtime``). Imports
 """
 
 from .batch import STATUS_DIVERGED, STATUS_OK, PackedBatch, RawResult, cases_per_batch, hull_groups, pack
+from .collectors import CycleCounting
 from .launch import ENGINES, run
 from .runtime import init, settings
 
 __all__ = [
+    "CycleCounting",
     "ENGINES",
     "STATUS_DIVERGED",
     "STATUS_OK",
