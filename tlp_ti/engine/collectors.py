@@ -28,11 +28,17 @@ class HistoryCollector:
         self.samples[:, start:stop] = chunk
 
 
+# Running statistics fold samples in blocks of this many, counted from the first analysed sample,
+# whatever the launches that delivered them: so the results do not depend on launch boundaries,
+# which follow the batch's size, the fields' capacity and the thread count.
+STATISTICS_BLOCK = 512
+
+
 class StatisticsCollector:
     """Running mean, standard deviation, minimum and maximum of each channel over the samples
-    from ``spinup`` on (Chan et al.'s pairwise update, one launch at a time), the first
-    non-finite sample of each row, and every ``stride``-th sample of surge and top slope from
-    ``spinup`` on, for spectral analysis."""
+    from ``spinup`` on (Chan et al.'s pairwise update, one block of :data:`STATISTICS_BLOCK`
+    samples at a time), the first non-finite sample of each row, and every ``stride``-th sample
+    of surge and top slope from ``spinup`` on, for spectral analysis."""
 
     def __init__(self, packed, spinup: float, spectral_interval: float):
         rows = packed.n_rows
@@ -46,12 +52,27 @@ class StatisticsCollector:
         self.channels = list(STATISTIC_CHANNELS.values())
         shape = (rows, len(self.channels))
         self.count = 0
-        self.mean = np.zeros(shape)
-        self.m2 = np.zeros(shape)
+        self._mean = np.zeros(shape)
+        self._m2 = np.zeros(shape)
+        self.pending = np.zeros((rows, len(self.channels), 0))
         self.minimum = np.full(shape, np.inf)
         self.maximum = np.full(shape, -np.inf)
         self.decimated = np.full((rows, self.n_decimated, 2), np.nan)
         self.first_bad = np.full(rows, -1, dtype=np.int64)
+
+    @staticmethod
+    def _merge(count, mean, m2, block):
+        """Chan et al.'s update of (count, mean, m2) with a (row, channel, sample) block, each
+        row and channel reduced along its own contiguous samples."""
+        n_new = block.shape[2]
+        if n_new == 0:
+            return count, mean, m2
+        block = np.ascontiguousarray(block)
+        mean_new = block.mean(axis=2)
+        m2_new = ((block - mean_new[:, :, None]) ** 2).sum(axis=2)
+        total = count + n_new
+        delta = mean_new - mean
+        return total, mean + delta * (n_new / total), m2 + m2_new + delta**2 * (count * n_new / total)
 
     def add(self, start: int, stop: int, chunk: np.ndarray):
         bad = ~np.isfinite(chunk[:, :, layout.O_SURGE])
@@ -61,16 +82,13 @@ class StatisticsCollector:
         if begin >= stop:
             return
         values = chunk[:, begin - start : stop - start][:, :, self.channels]
-        n_new = values.shape[1]
-        mean_new = values.mean(axis=1)
-        m2_new = ((values - mean_new[:, None, :]) ** 2).sum(axis=1)
-        total = self.count + n_new
-        delta = mean_new - self.mean
-        self.mean = self.mean + delta * (n_new / total)
-        self.m2 = self.m2 + m2_new + delta**2 * (self.count * n_new / total)
-        self.count = total
         self.minimum = np.minimum(self.minimum, values.min(axis=1))
         self.maximum = np.maximum(self.maximum, values.max(axis=1))
+        self.pending = np.concatenate([self.pending, values.transpose(0, 2, 1)], axis=2)
+        whole = self.pending.shape[2] // STATISTICS_BLOCK * STATISTICS_BLOCK
+        for first in range(0, whole, STATISTICS_BLOCK):
+            self.count, self._mean, self._m2 = self._merge(self.count, self._mean, self._m2, self.pending[:, :, first : first + STATISTICS_BLOCK])
+        self.pending = self.pending[:, :, whole:].copy()
         offset = (-(begin - self.first)) % self.stride
         picks = np.arange(begin + offset, stop, self.stride)
         if picks.size:
@@ -78,9 +96,22 @@ class StatisticsCollector:
             self.decimated[:, slots, 0] = chunk[:, picks - start, layout.O_SURGE]
             self.decimated[:, slots, 1] = chunk[:, picks - start, layout.O_TOP_SLOPE]
 
+    def _totals(self):
+        """(count, mean, m2) with the samples of the last, unfinished block folded in."""
+        return self._merge(self.count, self._mean, self._m2, self.pending)
+
+    @property
+    def mean(self) -> np.ndarray:
+        return self._totals()[1]
+
+    @property
+    def m2(self) -> np.ndarray:
+        return self._totals()[2]
+
     @property
     def std(self) -> np.ndarray:
-        return np.sqrt(self.m2 / max(self.count - 1, 1))
+        count, _, m2 = self._totals()
+        return np.sqrt(m2 / max(count - 1, 1))
 
 
 # Range bins of the cycle histograms: log-spaced, RANGE_BINS_PER_DECADE per decade between the
