@@ -142,3 +142,23 @@ def test_results_do_not_depend_on_where_a_run_is_cut_into_launches(monkeypatch):
     assert fractions == sorted(fractions) and fractions[-1] == 1.0
     for name in OUTPUTS + ("tether_displacement",):
         np.testing.assert_array_equal(cut[name].values, whole[name].values, err_msg=name)
+
+
+def test_running_statistics_do_not_depend_on_where_a_run_is_cut_into_launches(monkeypatch):
+    """Statistics mode folds samples in fixed blocks counted from the spin-up, so launch sizes
+    (which follow the batch, the fields' capacity and the threads) never change a bit."""
+    from tlp_ti.engine import launch
+
+    cases = [tlp_ti.paper_case(**{"sea.spectrum": "jonswap", "sea.significant_height": 8.0, "sea.peak_period": 12.0, "solver.nodes": 30})]
+    run = dict(duration=700.0, history_interval=0.5, history=False, spinup=100.0)
+    whole = tlp_ti.simulate(cases, **run)
+    monkeypatch.setattr(launch, "LAUNCH_WORK", 20000)
+    cut = tlp_ti.simulate(cases, **run)
+    names = [name for name in whole.data_vars if name.endswith(("_mean", "_std", "_min", "_max"))]
+    assert len(names) >= 10
+    for name in names:
+        np.testing.assert_array_equal(cut[name].values, whole[name].values, err_msg=name)
+    # and the blocks are the ordinary statistics of the samples
+    history = tlp_ti.simulate(cases, duration=700.0, history_interval=0.5).sel(time=slice(100.0, None))
+    np.testing.assert_allclose(whole.surge_mean.values, history.surge.mean("time").values, rtol=1e-12)
+    np.testing.assert_allclose(whole.surge_std.values, history.surge.std("time", ddof=1).values, rtol=1e-10)
