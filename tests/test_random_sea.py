@@ -175,7 +175,7 @@ def test_wave_elevation_is_the_synthesised_record():
     [
         ({"sea.spectrum": "jonswap", "sea.displaced_kinematics": True}, "sea.displaced_kinematics must be false for a random sea"),
         ({"sea.spectrum": "jonswap", "sea.gamma": 9.0}, "sea.gamma must be >= 1 and <= 7"),
-        ({"sea.spectrum": "jonswap", "sea.significant_height": -1.0}, "sea.significant_height must be >= 0 m"),
+        ({"sea.spectrum": "jonswap", "sea.significant_height": -1.0}, "sea.significant_height must be > 0 m"),
         ({"sea.spectrum": "table", "sea.spectrum_table": [[0.5, 1.0]]}, "sea.spectrum_table must be [[omega, S], ...]"),
         ({"sea.spectrum": "table", "sea.spectrum_table": [[0.5, 1.0], [0.4, 1.0]]}, "sea.spectrum_table must be"),
         ({"sea.seed": -1}, "sea.seed must be an integer >= 0"),
