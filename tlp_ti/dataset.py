@@ -341,6 +341,24 @@ VARIABLES: dict[str, dict] = {
     "reliability_index": {"units": "1", "long_name": "annual reliability index beta = -Phi^-1(annual probability of failure)"},
     "reliability_index_low": {"units": "1", "long_name": "lower bootstrap bound of the reliability index"},
     "reliability_index_high": {"units": "1", "long_name": "upper bootstrap bound of the reliability index"},
+    # long-term fatigue over a site's sea states (reliability.fatigue_long_term)
+    "quantity": {"long_name": "what the connection's stress range follows: rotation (top slope) or horizontal_load (force per tether)"},
+    "bin_finite_seeds": {"units": "1", "long_name": "seeds of the bin that ran to the end without diverging"},
+    "fatigue_damage_rate": {"units": "s-1", "long_name": "Miner's sum per second of counted record in the bin: mean over its seeds"},
+    "bootstrap_fatigue_damage_rate": {"units": "s-1", "long_name": "bin's damage rate averaged over its seeds resampled with replacement"},
+    "fatigue_damage_contribution": {"units": "1", "long_name": "share of the bin in the annual fatigue damage"},
+    "annual_fatigue_damage": {"units": "year-1", "long_name": "long-term Miner's sum per year: sum over the bins of probability x damage rate"},
+    "annual_fatigue_damage_low": {"units": "year-1", "long_name": "lower bootstrap bound of the long-term Miner's sum per year"},
+    "annual_fatigue_damage_high": {"units": "year-1", "long_name": "upper bootstrap bound of the long-term Miner's sum per year"},
+    "bootstrap_annual_fatigue_damage": {"units": "year-1", "long_name": "long-term Miner's sum per year from the bins' resampled seeds"},
+    "fatigue_life": {"units": "year", "long_name": "fatigue life of the connection: 1 / long-term Miner's sum per year"},
+    "fatigue_life_low": {"units": "year", "long_name": "lower bootstrap bound of the fatigue life"},
+    "fatigue_life_high": {"units": "year", "long_name": "upper bootstrap bound of the fatigue life"},
+    "fatigue_covered_probability": {"units": "1", "long_name": "probability of the bins whose damage enters the annual sum"},
+    "fatigue_diverged_probability": {"units": "1", "long_name": "probability of the bins whose seeds all diverged (no damage counted)"},
+    "straight_over_curved_fatigue_life": {"units": "1", "long_name": "fatigue life with straight tethers over that with curved tethers"},
+    "straight_over_curved_fatigue_life_low": {"units": "1", "long_name": "lower bootstrap bound of the fatigue life ratio straight / curved"},
+    "straight_over_curved_fatigue_life_high": {"units": "1", "long_name": "upper bootstrap bound of the fatigue life ratio straight / curved"},
 }
 
 
