@@ -75,3 +75,31 @@ def test_long_term_reliability_refuses_a_bad_site(tmp_path):
     done = run_study("long_term_reliability.py", "-o", str(tmp_path / "out"), "--site", str(tmp_path / "bad.csv"))
     assert done.returncode == 2 and "at least 200 valid sea states" in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_connection_fatigue_over_a_site_small(tmp_path):
+    small = ["--lengths", "300", "--seeds", "2", "--duration", "300", "--spinup", "100", "--height-step", "3", "--period-step", "3"]
+    site = ["--site", str(REPOSITORY / "studies" / "data" / "ec_benchmark_A.txt.gz"), "--node-spacing", "25"]
+    done = run_study("connection_fatigue.py", "-o", str(tmp_path), *site, *small)
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["connection_fatigue_site.md", "fatigue_long_term_300m.nc", "fatigue_long_term_cases_300m.nc"]
+    analysis = tlp_ti.open_results(tmp_path / "fatigue_long_term_300m.nc")
+    assert analysis.quantity.values.tolist() == ["rotation", "horizontal_load"]
+    assert (analysis.bin_seeds == 2).all()  # every bin simulated, the calm ones too
+    damage = analysis.annual_fatigue_damage
+    assert (damage.sel(model="curved") > damage.sel(model="straight")).all()
+    np.testing.assert_allclose(analysis.fatigue_life.values, 1.0 / damage.values, rtol=1e-12)
+    assert "| 300 | rotation |" in done.stdout and "| 300 | horizontal load |" in done.stdout
+    assert "probability left out" in done.stdout
+
+
+def test_connection_fatigue_refuses_a_bad_site_or_seed_count(tmp_path):
+    (tmp_path / "bad.csv").write_text("hs,tz\n1,5\n")
+    done = run_study("connection_fatigue.py", "-o", str(tmp_path / "out"), "--site", str(tmp_path / "bad.csv"))
+    assert done.returncode == 2 and "at least 200 valid sea states" in done.stderr
+    site = str(REPOSITORY / "studies" / "data" / "ec_benchmark_A.txt.gz")
+    done = run_study("connection_fatigue.py", "-o", str(tmp_path / "out"), "--site", site, "--seeds", "0")
+    assert done.returncode == 2 and "--seeds must be an integer >= 1" in done.stderr
+    done = run_study("connection_fatigue.py", "-o", str(tmp_path / "out"), "--site", site, "--stress-per-radian", "-5")
+    assert done.returncode == 2 and "--stress-per-radian must be > 0" in done.stderr
+    assert not (tmp_path / "out").exists()
