@@ -234,14 +234,15 @@ def long_term_exceedance(analyses: dict, path, contours: dict | None = None) -> 
             axis.fill_between(loads, one.annual_exceedance_low, one.annual_exceedance_high, color=colour, alpha=0.2, lw=0)
             for period in analysis.return_period.values:
                 value = float(one.n_year_load.sel(return_period=period)) / 1e6
-                axis.plot(value, 1.0 / period, "o", color=colour, ms=5)
+                axis.plot(value, -math.expm1(-1.0 / period), "o", color=colour, ms=5)
             if contours and label in contours:
                 design = contours[label].design_load.sel(model=model)
                 for period in design.return_period.values:
                     axis.axvline(float(design.sel(return_period=period)) / 1e6, color=colour, ls="--", lw=1.0)
+        # The N-year load is exceeded in a year with probability 1 - exp(-1/N).
         for period in analysis.return_period.values:
-            axis.axhline(1.0 / period, color="0.5", lw=0.7, ls=":")
-            axis.annotate(f"{period:g} years", (loads[0], 1.0 / period), fontsize=7, va="bottom")
+            axis.axhline(-math.expm1(-1.0 / period), color="0.5", lw=0.7, ls=":")
+            axis.annotate(f"{period:g} years", (loads[0], -math.expm1(-1.0 / period)), fontsize=7, va="bottom")
         axis.set_ylim(1e-4, 1.5)
         axis.set_xlabel("largest connection load in the period (MN, all tethers)")
         axis.set_ylabel("annual exceedance probability")

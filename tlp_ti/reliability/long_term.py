@@ -574,7 +574,9 @@ def simulate_sea_states(cases, coordinates, window=3600.0, spinup=600.0, models=
 
 def important_bins(long_term: xr.Dataset, share: float = 0.99) -> np.ndarray:
     """Bins that together make ``share`` of the exceedance of the longest return period's load,
-    for any model (the bins ranked by their share, largest first)."""
+    for any model (the bins ranked by their share, largest first), and their neighbours in Hs
+    and Tz: a pilot of a few seeds can miss a bin whose seeds happened to agree (a small fitted
+    scale, a tail too light), but not its whole neighbourhood."""
     contribution = long_term["exceedance_contribution"].isel(return_period=-1).values
     chosen = set()
     for row in contribution:
@@ -583,7 +585,15 @@ def important_bins(long_term: xr.Dataset, share: float = 0.99) -> np.ndarray:
         order = np.argsort(-np.nan_to_num(row, nan=0.0), kind="stable")
         cumulative = np.cumsum(np.nan_to_num(row[order], nan=0.0))
         chosen.update(order[: int(np.searchsorted(cumulative, share)) + 1].tolist())
-    return np.array(sorted(chosen), dtype=np.int64)
+    hs = long_term["bin_significant_height"].values
+    tz = long_term["bin_zero_crossing_period"].values
+    simulated = long_term["bin_seeds"].values > 0
+    steps = [np.min(np.diff(np.unique(v))) if np.unique(v).size > 1 else np.inf for v in (hs, tz)]
+    core = np.array(sorted(chosen), dtype=np.int64)
+    near = np.zeros(hs.size, dtype=bool)
+    for b in core:
+        near |= (np.abs(hs - hs[b]) <= 1.01 * steps[0]) & (np.abs(tz - tz[b]) <= 1.01 * steps[1])
+    return np.flatnonzero(near & simulated)
 
 
 def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.ndarray) -> float:
