@@ -104,6 +104,7 @@ def site_fatigue(args) -> int:
     import time
 
     import tlp_ti
+    from tlp_ti.dataset import with_attributes
     from tlp_ti.errors import check_number
     from tlp_ti.reliability import long_term as lt
     from tlp_ti.reliability import site
@@ -142,8 +143,13 @@ def site_fatigue(args) -> int:
             return 2
         analysis = long_term_fatigue(results, bins, curve, args.stress_per_radian, args.stress_per_newton, n_bootstrap=200, seed=args.seed)
         seconds = time.perf_counter() - started
-        keep = [name for name in results.data_vars if "cycles" in name or "range_sum" in name or "equivalent" in name or name.endswith("status")]
-        files[f"fatigue_long_term_cases_{length:g}m.nc"] = results[keep]
+        keep = [
+            name
+            for name in results.data_vars
+            if "cycles" in name or "range_sum" in name or "equivalent" in name or name.endswith(("status", "_bounds"))
+        ]
+        # dropping the rest rather than selecting these keeps the range bins' bounds
+        files[f"fatigue_long_term_cases_{length:g}m.nc"] = with_attributes(results.drop_vars([n for n in results.data_vars if n not in keep]))
         files[f"fatigue_long_term_{length:g}m.nc"] = analysis
         diverged = int((results.status.values != 0).sum())
         for quantity in analysis.quantity.values:

@@ -135,3 +135,18 @@ def test_time_axes_count_seconds_from_a_nominal_start_and_read_back_as_seconds(f
     assert tlp_ti.open_results(files["statistics.nc"]).spectral_time.dtype == np.float64
     campaign = tlp_ti.open_results(files["results.nc"])
     assert campaign.time.values[-1] == 120.0 and campaign.time.attrs["units"] == TIME_UNITS
+
+
+def test_a_long_term_fatigue_file_has_no_high_or_medium_priority_cf_failures(tmp_path):
+    from tlp_ti.reliability.fatigue_long_term import long_term_fatigue
+    from tlp_ti.reliability.long_term import SeaStateBins
+
+    base = tlp_ti.paper_case(**{"sea.spectrum": "jonswap", "tether.length": 300.0, "solver.nodes": 20})
+    cases = [base.with_values({"sea.realization": r, "sea.significant_height": h}) for r, h in enumerate((4.0, 4.0, 8.0))]
+    counted = tlp_ti.simulate(cases, duration=200.0, history_interval=0.5, history=False, spinup=20.0, fatigue=True)
+    counted = counted.assign_coords(bin=("case", np.array([0, 0, 1])))
+    bins = SeaStateBins(np.array([4.0, 8.0]), np.array([8.0, 10.0]), np.array([0.9, 0.1]), np.array([3.0, 5.0, 9.0]), np.array([7.0, 9.0, 11.0]), 1.0)
+    analysis = long_term_fatigue(counted, bins, "DNV-D-seawater-cp", stress_per_radian=1000.0, stress_per_newton=2e-4, n_bootstrap=20)
+    found, unexpected = check(tlp_ti.write_netcdf(analysis, tmp_path / "fatigue_long_term.nc"))
+    assert found == [], found
+    assert unexpected == {}, unexpected
