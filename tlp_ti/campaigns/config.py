@@ -248,6 +248,9 @@ def _parse_site(file: str, body, flat: dict) -> SiteSection:
     periods = body.get("return_periods", [100.0])
     if not isinstance(periods, list) or not periods:
         raise CampaignError(file, "site.return_periods", f"must be a non-empty list of years, got {periods!r}")
+    for period in periods:
+        if isinstance(period, bool) or not isinstance(period, (int, float)) or not (math.isfinite(period) and period > 0):
+            raise CampaignError(file, "site.return_periods", f"must be a list of numbers of years > 0, got {periods!r}")
     try:
         record = joint = bins = None
         if "file" in body:

@@ -40,7 +40,7 @@ import xarray as xr
 
 from ..dataset import with_attributes
 from ..errors import check_choice, check_integer, check_number
-from .site import HOURS_PER_YEAR, JointModel, ScatterTable, SiteError, exceedance_probability, peak_period
+from .site import HOURS_PER_YEAR, SMALLEST_EXCEEDANCE, JointModel, ScatterTable, SiteError, exceedance_probability, peak_period
 
 EULER_GAMMA = 0.5772156649015329
 
@@ -102,7 +102,12 @@ def discretise(
     relative_left_out = check_number("relative_left_out", relative_left_out, gt=0, lt=1)
     sub_steps = check_integer("sub_steps", sub_steps, ge=1, le=64)
     budget = relative_left_out * alpha / 3.0
+    if budget < SMALLEST_EXCEEDANCE:
+        raise SiteError("relative_left_out", relative_left_out, f">= {3 * SMALLEST_EXCEEDANCE / alpha:.3g} for a {return_period:g}-year value")
     height_max = float(joint.height_quantile(1.0 - budget)[0])
+    if not math.isfinite(height_max):
+        raise SiteError("return_period", return_period, "a return period whose Hs the joint model can give (its quantile is not finite)")
+    _check_grid_size("height_step", height_step, height_max, "m")
     height_edges = np.arange(0.0, math.ceil(height_max / height_step) * height_step + 0.5 * height_step, height_step)
     # Slices of each Hs bin: their probability and the Hs at their middle.
     slice_edges = np.linspace(height_edges[:-1], height_edges[1:], sub_steps + 1, axis=1)  # (hbin, sub+1)
@@ -111,6 +116,9 @@ def discretise(
     slice_height = 0.5 * (slice_edges[:, 1:] + slice_edges[:, :-1])
     low = joint.period_quantile(np.full(slice_height.size, budget / 2.0), slice_height.ravel())
     high = joint.period_quantile(np.full(slice_height.size, 1.0 - budget / 2.0), slice_height.ravel())
+    if not (np.isfinite(low).all() and np.isfinite(high).all()):
+        raise SiteError("relative_left_out", relative_left_out, "a fraction whose Tz quantiles the joint model can give")
+    _check_grid_size("period_step", period_step, float(np.max(high) - np.min(low)), "s")
     period_edges = np.arange(
         math.floor(np.nanmin(low) / period_step) * period_step,
         math.ceil(np.nanmax(high) / period_step) * period_step + 0.5 * period_step,
@@ -143,6 +151,15 @@ def discretise(
         state_duration=joint.state_duration,
         left_out=left_out,
     )
+
+
+# Bins along one axis of the discretised joint model, at most.
+MAXIMUM_BINS_PER_AXIS = 2000
+
+
+def _check_grid_size(key: str, step: float, span: float, unit: str):
+    if span / step > MAXIMUM_BINS_PER_AXIS:
+        raise SiteError(key, step, f">= {span / MAXIMUM_BINS_PER_AXIS:.3g} {unit} (at most {MAXIMUM_BINS_PER_AXIS} bins over {span:.3g} {unit})")
 
 
 def scatter_bins(table: ScatterTable) -> SeaStateBins:

@@ -45,6 +45,9 @@ from ..errors import ParameterError, check_choice, check_integer, check_number
 from ..physics.spectra import default_gamma
 
 HOURS_PER_YEAR = 365.25 * 24.0
+# Smallest exceedance probability per sea state a model's quantiles resolve in float64 (1 - p must
+# still differ from 1 by a few ulps).
+SMALLEST_EXCEEDANCE = 1e-13
 JOINT_MODELS = ("omae2020", "dnv")
 CONTOUR_METHODS = ("iform", "isorm", "direct_sampling")
 # A record shorter than this many valid sea states cannot support a fit of the joint model's
@@ -337,13 +340,16 @@ def exceedance_probability(return_period, state_duration) -> float:
     alpha = state_duration / (return_period * HOURS_PER_YEAR)
     if not alpha < 1:
         raise SiteError("return_period", return_period, f"longer than one sea state ({state_duration:g} h)")
+    if alpha < SMALLEST_EXCEEDANCE:
+        longest = state_duration / (SMALLEST_EXCEEDANCE * HOURS_PER_YEAR)
+        raise SiteError("return_period", return_period, f"at most {longest:.3g} years for {state_duration:g}-hour sea states")
     return alpha
 
 
 def contour(joint: JointModel, return_period, method: str = "iform", n_points: int = 180, seed: int = 0) -> np.ndarray:
     """(n_points, 2) coordinates (Hs, Tz) of the ``return_period``-year contour by virocon's IFORM,
     ISORM or direct-sampling method; direct sampling draws its Monte Carlo sample from ``seed``."""
-    check_choice("contour method", method, CONTOUR_METHODS)
+    check_choice("contour_method", method, CONTOUR_METHODS)
     n_points = check_integer("n_points", n_points, ge=8, le=100000)
     alpha = exceedance_probability(return_period, joint.state_duration)
     virocon = _virocon()
@@ -364,7 +370,7 @@ def design_points(coordinates: np.ndarray, count: int) -> np.ndarray:
     """``count`` points along a contour where Hs is highest: the run of the closed contour around
     its largest Hs where Hs stays above half that value, ``count - 1`` of them at even steps of arc
     length (Hs and Tz each scaled to their span) and the point of largest Hs itself."""
-    count = check_integer("contour points", count, ge=1, le=1000)
+    count = check_integer("contour_points", count, ge=1, le=1000)
     hs = coordinates[:, 0]
     n, top = hs.size, int(np.argmax(hs))
     if count == 1:
@@ -403,7 +409,7 @@ def peak_period(significant_height, zero_crossing_period, gamma=None) -> tuple[f
     hs = check_number("significant_height", significant_height, unit="m", gt=0)
     tz = check_number("zero_crossing_period", zero_crossing_period, unit="s", gt=0)
     if gamma is not None:
-        gamma = float(gamma)
+        gamma = check_number("gamma", gamma, ge=1.0, le=7.0)
         return tz / zero_crossing_ratio(gamma), gamma
 
     def mismatch(tp):
