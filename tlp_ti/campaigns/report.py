@@ -555,12 +555,7 @@ def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, con
         f"![extreme loads]({paths['fig_extreme_loads'].name})",
         "",
     ]
-    from ..dataset import atomic_output
-
-    report = folder / "report.md"
-    with atomic_output(report) as temporary:
-        Path(temporary).write_text("\n".join(lines), encoding="utf-8")
-    paths["report"] = report
+    paths["report"] = _write_report(folder, lines)
     return paths
 
 
@@ -573,7 +568,7 @@ def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str,
     connection load curved against straight with bootstrap bands, each bin's share of the N-year
     exceedance, and the contour method beside it; the site's record and contours if the campaign
     folder holds ``site.nc``."""
-    from ..dataset import atomic_output, open_results, write_netcdf
+    from ..dataset import open_results, write_netcdf
     from ..plots import contour_versus_long_term, exceedance_contributions, long_term_exceedance, site_contours
     from ..reliability.long_term import failure_probability, site_campaign_analysis
 
@@ -657,8 +652,15 @@ def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str,
         "fits, the exceedance curves, the contributions and the contour method's fractile loads.",
         "",
     ]
+    paths["report"] = _write_report(folder, lines)
+    return paths
+
+
+def _write_report(folder: Path, lines: list[str]) -> Path:
+    """``folder/report.md`` from its lines, written to a temporary name and renamed."""
+    from ..dataset import atomic_output
+
     report = folder / "report.md"
     with atomic_output(report) as temporary:
         Path(temporary).write_text("\n".join(lines), encoding="utf-8")
-    paths["report"] = report
-    return paths
+    return report
