@@ -150,3 +150,37 @@ def test_a_long_term_fatigue_file_has_no_high_or_medium_priority_cf_failures(tmp
     found, unexpected = check(tlp_ti.write_netcdf(analysis, tmp_path / "fatigue_long_term.nc"))
     assert found == [], found
     assert unexpected == {}, unexpected
+
+
+@pytest.fixture(scope="module")
+def site_files(tmp_path_factory):
+    """The files of a site's first look and of a small long-term analysis and contour method."""
+    from pathlib import Path
+
+    from tlp_ti.reliability import long_term, site
+
+    folder = tmp_path_factory.mktemp("cf_site")
+    record = Path(__file__).resolve().parents[1] / "studies" / "data" / "ec_benchmark_A.txt.gz"
+    states = site.read_sea_states(record)
+    joint = site.fit_joint_model(states)
+    paths = {"site.nc": tlp_ti.write_netcdf(site.site_dataset(states, joint, [1.0, 100.0]), folder / "site.nc")}
+    tlp_ti.init()
+    base = tlp_ti.paper_case(**{"tether.length": 300.0, "sea.water_depth": 335.0, "solver.node_spacing": 25.0})
+    bins = long_term.discretise(joint, 100.0, 4.0, 4.0, relative_left_out=0.9)
+    results, analysis = long_term.run_long_term(base, bins, seeds=3, pilot_seeds=3, window=200.0, spinup=50.0, return_periods=[100.0], n_bootstrap=5)
+    _, contour = long_term.run_contour(base, joint, [100.0], points=2, seeds=3, window=200.0, spinup=50.0)
+    reliability = long_term.failure_probability(analysis, capacity_median=6e6)
+    paths["long_term.nc"] = tlp_ti.write_netcdf(analysis, folder / "long_term.nc")
+    paths["contour.nc"] = tlp_ti.write_netcdf(contour, folder / "contour.nc")
+    paths["reliability.nc"] = tlp_ti.write_netcdf(reliability, folder / "reliability.nc")
+    paths["cases.nc"] = tlp_ti.write_netcdf(results, folder / "cases.nc")
+    return paths
+
+
+@pytest.mark.parametrize("name", ["site.nc", "long_term.nc", "contour.nc", "reliability.nc", "cases.nc"])
+def test_site_and_long_term_files_have_no_high_or_medium_priority_cf_failures(site_files, name):
+    found, unexpected = check(site_files[name])
+    assert found == [], found
+    assert unexpected == {}, unexpected
+    with netCDF4.Dataset(site_files[name]) as nc:
+        assert nc.Conventions == "CF-1.11" and nc.title and nc.history

@@ -301,6 +301,7 @@ VARIABLES: dict[str, dict] = {
     "peak_period": {"units": "s", "long_name": "spectral peak period Tp", "standard_name": "sea_surface_wave_period_at_variance_spectral_density_maximum"},
     "return_period": {"units": "year", "long_name": "return period in years"},
     "contour_point": {"units": "1", "long_name": "point number along the environmental contour"},
+    "point": {"units": "1", "long_name": "sea-state number: a bin of the joint model or a point of a contour"},
     "contour_method": {"long_name": "environmental contour method"},
     "record_significant_height": {"units": "m", "long_name": "significant wave height Hs of the site record", "standard_name": "sea_surface_wave_significant_height"},
     "record_zero_crossing_period": {"units": "s", "long_name": "zero-up-crossing period Tz of the site record"},
@@ -396,6 +397,15 @@ def with_attributes(ds: xr.Dataset) -> xr.Dataset:
     for name in ds.variables:
         ds[name].attrs.update(attributes(name))
     return ds
+
+
+def provenance(title: str, made_by: str) -> dict:
+    """The CF global attributes of a file derived by an analysis: conventions, title, source and
+    history (when and by what it was made)."""
+    from ._version import __version__
+
+    now = datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0).isoformat()
+    return {"Conventions": CONVENTIONS, "title": title, "source": f"tlp_ti {__version__}", "history": f"{now} {made_by}", "references": REFERENCES}
 
 
 def _case_parameters(cases, packed) -> dict[str, np.ndarray]:

@@ -38,7 +38,7 @@ import scipy.optimize
 import scipy.stats
 import xarray as xr
 
-from ..dataset import with_attributes
+from ..dataset import attributes, provenance, with_attributes
 from ..errors import check_choice, check_integer, check_number
 from .site import HOURS_PER_YEAR, SMALLEST_EXCEEDANCE, JointModel, ScatterTable, SiteError, exceedance_probability, peak_period
 
@@ -385,6 +385,7 @@ def long_term_analysis(
         },
         coords={"model": models, "return_period": return_periods, "bin": np.arange(n), "load": loads, "bootstrap": np.arange(n_bootstrap)},
     )
+    ds.attrs.update(provenance("Long-term distribution of the tether-top connection load", "tlp_ti.reliability.long_term.long_term_analysis"))
     ds.attrs.update(
         {
             "method": "long-term",
@@ -444,6 +445,7 @@ def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9)
         },
         coords={"model": models, "return_period": periods, "contour_point": np.arange(points)},
     )
+    ds.attrs.update(provenance("Contour-method design load of the tether-top connection", "tlp_ti.reliability.long_term.contour_analysis"))
     ds.attrs.update({"method": "contour", "fractile": fractile, "state_duration_hours": float(state_duration), "simulated_window_s": window})
     return with_attributes(ds)
 
@@ -505,6 +507,7 @@ def failure_probability(
         },
         coords={"model": long_term["model"].values},
     )
+    ds.attrs.update(provenance("Annual reliability of the tether-top connection", "tlp_ti.reliability.long_term.failure_probability"))
     ds.attrs.update({"capacity_median": median, "capacity_cov": capacity_cov, "capacity_distribution": "lognormal", "confidence": confidence})
     return with_attributes(ds)
 
@@ -584,7 +587,7 @@ def simulate_sea_states(cases, coordinates, window=3600.0, spinup=600.0, models=
     window = check_number("window", window, unit="s", gt=0, le=1e6)
     spinup = check_number("spinup", spinup, unit="s", ge=0, le=1e6)
     ds = simulate(cases, duration=spinup + window, models=models, history_interval=options.pop("history_interval", 0.5), history=False, spinup=spinup, **options)
-    ds = ds.assign_coords({name: ("case", values) for name, values in coordinates.items()})
+    ds = ds.assign_coords({name: ("case", values, attributes(name)) for name, values in coordinates.items()})
     ds.attrs["simulated_window"] = window
     return ds
 
@@ -642,6 +645,12 @@ def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.nda
     return bound
 
 
+def _as_bins(ds: xr.Dataset) -> xr.Dataset:
+    ds = ds.rename({"point": "bin"})
+    ds["bin"].attrs = attributes("bin")
+    return ds
+
+
 def run_long_term(
     base,
     bins: SeaStateBins,
@@ -682,7 +691,7 @@ def run_long_term(
     for first in range(0, rows.size, rows_per_step):
         chosen = np.flatnonzero(np.isin(heights, rows[first : first + rows_per_step]))
         cases, coordinates = sea_state_cases(base, heights[chosen], periods[chosen], pilot_seeds, sea_seed, points=chosen, stride=seeds)
-        parts.append(simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress).rename({"point": "bin"}))
+        parts.append(_as_bins(simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)))
         simulated[chosen] = True
         results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
         analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=0)
@@ -692,10 +701,10 @@ def run_long_term(
     if seeds > pilot_seeds:
         chosen = important_bins(analysis, share)
         cases, coordinates = sea_state_cases(base, heights[chosen], periods[chosen], seeds, sea_seed, points=chosen, skip=pilot_seeds)
-        parts.append(simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress).rename({"point": "bin"}))
+        parts.append(_as_bins(simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)))
     results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
     order = np.lexsort((results["sea_realization"].values, results["bin"].values))
-    results = results.isel(case=order).assign_coords(case=np.arange(results.sizes["case"]))
+    results = results.isel(case=order).assign_coords(case=("case", np.arange(results.sizes["case"]), attributes("case")))
     analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=n_bootstrap)
     bound = lower_rows_bound(analysis, bins, simulated)
     analysis.attrs.update(
@@ -737,7 +746,10 @@ def run_contour(
         chosen = design_points(contour(joint, period, method), points)
         cases, coordinates = sea_state_cases(base, chosen[:, 0], chosen[:, 1], seeds, sea_seed, stride=seeds, points=index * points + np.arange(points))
         ds = simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)
-        ds = ds.assign_coords(contour_point=("case", ds["point"].values - index * points), return_period=("case", np.full(ds.sizes["case"], period)))
+        ds = ds.assign_coords(
+            contour_point=("case", ds["point"].values - index * points, attributes("contour_point")),
+            return_period=("case", np.full(ds.sizes["case"], period), attributes("return_period")),
+        )
         parts.append(ds.drop_vars("point"))
     results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
     analysis = contour_analysis(results, joint.state_duration, fractile)
@@ -890,7 +902,8 @@ def site_campaign_analysis(results: xr.Dataset, n_bootstrap: int = 200, confiden
         part = xr.merge(pieces, join="outer", compat="override", combine_attrs="override")
         parts.append(part.expand_dims(population=[len(parts)]).assign_coords({k: ("population", [v]) for k, v in zip(keys, label)}))
     combined = xr.concat(parts, dim="population", join="outer", combine_attrs="override")
+    combined.attrs.update(provenance("N-year connection load per population of a site campaign", "tlp_ti.reliability.long_term.site_campaign_analysis"))
     combined.attrs.update({"method": "site campaign", "population_keys": keys})
-    for key in keys:
-        combined[key].attrs = dict(results[key].attrs)
+    for name in combined.variables:
+        combined[name].attrs.update(dict(results[name].attrs) if name in keys else attributes(name))
     return combined

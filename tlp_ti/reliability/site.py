@@ -457,12 +457,9 @@ def site_dataset(states: SeaStates, joint: JointModel, return_periods=(1.0, 100.
     """The site's record and its contours as one Dataset: ``significant_height`` and
     ``zero_crossing_period`` along (``return_period`` in years, ``contour_point``), and the record
     itself as ``record_significant_height`` / ``record_zero_crossing_period`` along ``sea_state``."""
-    import datetime
-
     import xarray as xr
 
-    from .._version import __version__
-    from ..dataset import CONVENTIONS, with_attributes
+    from ..dataset import provenance, with_attributes
 
     if isinstance(return_periods, (int, float)):
         return_periods = [return_periods]
@@ -480,13 +477,10 @@ def site_dataset(states: SeaStates, joint: JointModel, return_periods=(1.0, 100.
         coords={"return_period": periods},
     )
     with_attributes(ds)
-    now = datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0).isoformat()
+    ds.attrs.update(provenance("Sea states of a site: record, joint model of Hs and Tz, environmental contours", "tlp_ti.reliability.site.site_dataset"))
+    ds.attrs["source"] += f", virocon {_virocon().__version__}"
     ds.attrs.update(
         {
-            "Conventions": CONVENTIONS,
-            "title": "Sea states of a site: record, joint model of Hs and Tz, environmental contours",
-            "source": f"tlp_ti {__version__}, virocon {_virocon().__version__}",
-            "history": f"{now} tlp_ti.reliability.site.site_dataset",
             "site_record": Path(states.source).name,
             "state_duration_hours": states.state_duration,
             "record_years": states.years,
