@@ -224,3 +224,18 @@ def test_a_missing_or_empty_site_file_exits_2(tmp_path, capsys):
     assert main(["site", str(tmp_path / "empty.txt"), "-o", str(tmp_path / "out")]) == 2
     assert "site file" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_an_hs_tp_scatter_table_gives_bins_of_tz(tmp_path):
+    from tlp_ti.reliability import long_term
+
+    path = tmp_path / "scatter_tp.csv"
+    path.write_text("hs\\tp,8,12\n2,10,20\n6,0,30\n")
+    table = site.read_scatter_table(path, "3h")
+    assert table.period_kind == "tp"
+    bins = long_term.scatter_bins(table)
+    np.testing.assert_allclose(bins.probability, [10 / 60, 20 / 60, 30 / 60])
+    for hs, tz, tp in zip(bins.significant_height, bins.zero_crossing_period, [8.0, 12.0, 12.0]):
+        assert site.peak_period(hs, tz)[0] == pytest.approx(tp, rel=1e-9)
+    states = table.to_sea_states()
+    assert states.n_states == 60 and states.zero_crossing_period.max() < 13.0 * 0.81

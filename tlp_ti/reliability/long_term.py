@@ -164,14 +164,13 @@ def _check_grid_size(key: str, step: float, span: float, unit: str):
 
 def scatter_bins(table: ScatterTable) -> SeaStateBins:
     """A scatter table's occupied bins as long-term bins (nothing left out inside the table; the
-    table says nothing beyond itself)."""
+    table says nothing beyond itself). An Hs x Tp table's bins get the Tz of their centre
+    (:meth:`ScatterTable.zero_crossing_centres`); their period edges stay those of Tp."""
     probability = table.probability
     h_index, t_index = np.nonzero(probability > 0)
-    if table.period_kind != "tz":
-        raise SiteError("scatter table corner cell", "hs\\tp", "'hs\\tz' for long-term bins (Tz is the model's period)")
     return SeaStateBins(
         significant_height=table.height_centres[h_index],
-        zero_crossing_period=table.period_centres[t_index],
+        zero_crossing_period=table.zero_crossing_centres()[h_index, t_index],
         probability=probability[h_index, t_index],
         height_edges=ScatterTable.edges(table.height_centres),
         period_edges=ScatterTable.edges(table.period_centres),

@@ -242,8 +242,23 @@ class ScatterTable:
             v = (np.arange(n) // side + 0.5) / max(1, int(math.ceil(n / side)))
             hs.append(h_edges[i] + u * (h_edges[i + 1] - h_edges[i]))
             tz.append(t_edges[j] + v * (t_edges[j + 1] - t_edges[j]))
-        hs, tz = np.concatenate(hs), np.concatenate(tz)
-        return SeaStates(np.maximum(hs, 1e-3), tz, self.state_duration, None, self.source)
+        hs, tz = np.maximum(np.concatenate(hs), 1e-3), np.concatenate(tz)
+        if self.period_kind == "tp":
+            tz = zero_crossing_from_peak(hs, tz)
+        return SeaStates(hs, tz, self.state_duration, None, self.source)
+
+    def zero_crossing_centres(self) -> np.ndarray:
+        """(height, period) Tz of each bin's centre: the period itself for an Hs x Tz table;
+        for an Hs x Tp table, Tz of a JONSWAP sea with DNV's default gamma."""
+        hs, period = np.meshgrid(self.height_centres, self.period_centres, indexing="ij")
+        return period if self.period_kind == "tz" else zero_crossing_from_peak(hs, period)
+
+
+def zero_crossing_from_peak(significant_height, peak_period) -> np.ndarray:
+    """Tz of JONSWAP seas of these Hs and Tp with DNV's default gamma (DNV-RP-C205's Tz / Tp)."""
+    hs, tp = np.broadcast_arrays(np.asarray(significant_height, dtype=float), np.asarray(peak_period, dtype=float))
+    ratio = np.array([zero_crossing_ratio(default_gamma(h, t)) for h, t in zip(hs.ravel(), tp.ravel())])
+    return tp * ratio.reshape(tp.shape)
 
 
 def read_scatter_table(path, state_duration) -> ScatterTable:
