@@ -3,7 +3,7 @@
     python studies/connection_fatigue.py -o fatigue_out [--lengths 600 2000] [--realizations 4]
         [--duration 3600] [--spinup 300] [--curve DNV-D-seawater-cp] [--stress-per-newton 2e-4]
     python studies/connection_fatigue.py -o fatigue_out --site studies/data/ec_benchmark_A.txt.gz
-        [--seeds 3] [--height-step 1] [--period-step 1] [--relative-left-out 0.9]
+        [--seeds 3] [--height-step 1] [--period-step 1] [--reach-years 100] [--relative-left-out 0.01]
         [--stress-per-radian 1000] [--lengths 600 2000] [--duration 3600] [--spinup 300]
 
 One sea (no --site): JONSWAP Hs 12 m, Tp 14 s, the paper's current, water depth = L + 35 m, 10 m
@@ -13,9 +13,10 @@ means over the seas of the curved/straight ratios of the damage-equivalent slope
 Miner's sum.
 
 A site (--site FILE, an hourly record): virocon's OMAE2020 joint model of Hs and Tz fitted to it
-and cut into bins (``long_term.discretise`` for a 1-year return period: the probability left out
-is at most ``relative_left_out`` times the 1-year exceedance per state, and is printed); every
-bin simulated with ``--seeds`` JONSWAP seas of ``--duration`` seconds after the spin-up, calm
+and cut into bins (``long_term.discretise``: the probability left out is at most
+``relative_left_out`` times the exceedance per state of ``reach_years``, and is printed; the
+straight model's damage comes from the storms, so the grid reaches as far as for the 100-year
+load); every bin simulated with ``--seeds`` JONSWAP seas of ``--duration`` seconds after the spin-up, calm
 seas included (fatigue accrues in them). Per length and quantity (the rotation at
 ``--stress-per-radian`` MPa per rad, the horizontal force per tether at ``--stress-per-newton``
 MPa per N): the annual damage curved and straight with 90 % bootstrap intervals over the seeds,
@@ -44,7 +45,10 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", type=int, default=3, help="--site: random seas per bin")
     parser.add_argument("--height-step", type=float, default=1.0, help="--site: Hs bin width (m)")
     parser.add_argument("--period-step", type=float, default=1.0, help="--site: Tz bin width (s)")
-    parser.add_argument("--relative-left-out", type=float, default=0.9, help="--site: probability left out / the 1-year exceedance per state")
+    parser.add_argument("--reach-years", type=float, default=100.0, help="--site: the bins reach where this return period's Hs is decided")
+    parser.add_argument(
+        "--relative-left-out", type=float, default=0.01, help="--site: probability left out / the exceedance per state of --reach-years"
+    )
     parser.add_argument(
         "--stress-per-radian", type=float, default=1000.0, help="--site: MPa per rad of rotation range (the rotation's own stress factor)"
     )
@@ -125,7 +129,7 @@ def site_fatigue(args) -> int:
         ]
         states = site.read_sea_states(args.site)
         joint = site.fit_joint_model(states, "omae2020")
-        bins = lt.discretise(joint, 1.0, args.height_step, args.period_step, relative_left_out=args.relative_left_out)
+        bins = lt.discretise(joint, args.reach_years, args.height_step, args.period_step, relative_left_out=args.relative_left_out)
         check_number("--duration", args.duration, unit="s", gt=0, le=1e6)
         check_number("--spinup", args.spinup, unit="s", ge=0, le=1e6)
     except tlp_ti.ParameterError as error:
