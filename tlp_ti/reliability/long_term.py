@@ -225,15 +225,17 @@ def state_location(location, scale, power):
     return np.asarray(location) + np.asarray(scale) * np.log(power)
 
 
-def exceedance(x, probability, location, scale, power=1.0) -> np.ndarray:
-    """``1 - F_LT(x)``: the probability that a random sea state's largest load exceeds ``x``.
-    Bins with a NaN fit count as if their load exceeds every ``x`` (the conservative bound)."""
-    x = np.asarray(x, dtype=float)
-    shifted = state_location(location, scale, power)
-    z = (x[..., None] - shifted) / scale
+def survival(x, location, scale, power=1.0) -> np.ndarray:
+    """Per bin (last axis), the probability that a sea state's largest load exceeds ``x``; a bin
+    with a NaN fit exceeds every ``x`` (the conservative bound)."""
+    z = (np.asarray(x, dtype=float)[..., None] - state_location(location, scale, power)) / scale
     # -expm1(-exp(-z)) is the Gumbel survival function, accurate far in its tail.
-    survival = np.where(np.isfinite(z), -np.expm1(-np.exp(-np.clip(z, -700.0, 700.0))), 1.0)
-    return (np.asarray(probability) * survival).sum(axis=-1)
+    return np.where(np.isfinite(z), -np.expm1(-np.exp(-np.clip(z, -700.0, 700.0))), 1.0)
+
+
+def exceedance(x, probability, location, scale, power=1.0) -> np.ndarray:
+    """``1 - F_LT(x)``: the probability that a random sea state's largest load exceeds ``x``."""
+    return (np.asarray(probability) * survival(x, location, scale, power)).sum(axis=-1)
 
 
 def n_year_value(probability, location, scale, target, power=1.0) -> float:
@@ -326,8 +328,7 @@ def long_term_analysis(
             value = n_year_value(probability, location[m], scale[m], target, power)
             values_n_year[m, r] = value
             if math.isfinite(value):
-                z = (value - state_location(location[m], scale[m], power)) / scale[m]
-                share = probability * np.where(np.isfinite(z), -np.expm1(-np.exp(-np.clip(z, -700, 700))), 1.0)
+                share = probability * survival(value, location[m], scale[m], power)
                 contribution[m, r] = share / share.sum()
         if n_bootstrap:
             # Each bin resamples its own seeds from its own stream, whatever the other bins hold.
@@ -634,11 +635,9 @@ def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.nda
             return math.inf
         location = analysis["short_term_location"].sel(model=model).values
         scale = analysis["short_term_scale"].sel(model=model).values
-        power = float(analysis.attrs["window_to_state_power"])
-        z = (value - state_location(location[row], scale[row], power)) / scale[row]
-        survival = np.where(np.isfinite(z), -np.expm1(-np.exp(-np.clip(z, -700, 700))), 1.0)
-        by_period = dict(zip(bins.zero_crossing_period[row], survival))
-        worst = float(survival.max())
+        exceeded = survival(value, location[row], scale[row], float(analysis.attrs["window_to_state_power"]))
+        by_period = dict(zip(bins.zero_crossing_period[row], exceeded))
+        worst = float(exceeded.max())
         above = np.array([by_period.get(t, worst) for t in bins.zero_crossing_period[remaining]])
         bound = max(bound, float((bins.probability[remaining] * above).sum()))
     return bound
