@@ -1,4 +1,5 @@
-"""Command line: ``tlp-ti paper -o DIR``. A thin layer over the Python API.
+"""Command line: ``tlp-ti paper | run | status | report | site | fatigue``. A thin layer over the
+Python API.
 
 Exit codes: 0 done, 2 bad input (nothing written), 1 any other failure.
 """
