@@ -82,7 +82,13 @@ def files(tmp_path_factory):
     study = run_paper_study(folder / "paper", output=PaperOutput(frequency_periods=4, figures=False))
     base = tlp_ti.paper_case(**{"sea.spectrum": "jonswap", "tether.length": 300.0, "solver.nodes": 20})
     statistics = tlp_ti.simulate(
-        [base, base.with_values({"sea.realization": 1})], duration=200.0, history_interval=0.5, history=False, spinup=20.0, snapshot_times=[100.0]
+        [base, base.with_values({"sea.realization": 1})],
+        duration=200.0,
+        history_interval=0.5,
+        history=False,
+        spinup=20.0,
+        snapshot_times=[100.0],
+        fatigue=True,
     )
     paths = {
         "paper_1985.nc": study.paths["paper_1985.nc"],

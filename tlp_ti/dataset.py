@@ -204,13 +204,14 @@ VARIABLES: dict[str, dict] = {
         "long_name": "range bin of the top connection's rotation (top slope dy/dz(L)): its centre",
         "bounds": "top_slope_range_bounds",
     },
-    "top_slope_range_bounds": {"units": "rad", "long_name": "edges of the top-slope range bins"},
+    # CF 7.1: a bounds variable takes its meaning from its coordinate; no long name of its own
+    "top_slope_range_bounds": {"units": "rad"},
     "tether_force_range": {
         "units": "N",
         "long_name": "range bin of the horizontal force per tether at the connection, T dy/dz(L): its centre",
         "bounds": "tether_force_range_bounds",
     },
-    "tether_force_range_bounds": {"units": "N", "long_name": "edges of the per-tether force range bins"},
+    "tether_force_range_bounds": {"units": "N"},
     "wohler_exponent": {"units": "1", "long_name": "S-N (Woehler) exponent m of the damage-equivalent range"},
     "top_slope_cycles": {
         "units": "1",
@@ -239,7 +240,7 @@ VARIABLES: dict[str, dict] = {
         "long_name": "damage-equivalent range of the horizontal force per tether (sum n S^m / N_ref)^(1/m)",
     },
     "fatigue_damage": {"units": "1", "long_name": "Miner's sum of the top connection over the counted record (S-N curve in the attributes)"},
-    "fatigue_damage_per_year": {"units": "a-1", "long_name": "Miner's sum of the top connection per year of the counted sea state"},
+    "fatigue_damage_per_year": {"units": "year-1", "long_name": "Miner's sum of the top connection per year of the counted sea state"},
     "stress_equivalent_range": {
         "units": "MPa",
         "long_name": "damage-equivalent hot-spot stress range at the top connection (sum n S^m / N_ref)^(1/m)",
@@ -704,13 +705,15 @@ def _snapshots_on_common_grid(raw) -> np.ndarray:
 
 
 def _encoding(ds: xr.Dataset) -> dict:
+    # CF-1.11 section 7.1: a boundary variable has no _FillValue either.
+    bounds = {variable.attrs["bounds"] for variable in ds.variables.values() if "bounds" in variable.attrs}
     encoding = {}
     for name, variable in ds.variables.items():
         if variable.dtype.kind in "fiu" and variable.ndim > 0:
             encoding[name] = {"zlib": True, "complevel": 4}
             # CF-1.11 section 2.5.1: a coordinate variable has no missing values, so no _FillValue
             # (xarray gives every float variable one unless told not to).
-            if name in ds.dims:
+            if name in ds.dims or name in bounds:
                 encoding[name]["_FillValue"] = None
     return encoding
 
