@@ -86,7 +86,9 @@ def main(argv=None) -> int:
     output = Path(args.output)
     output.mkdir(parents=True, exist_ok=True)
     keep = [name for name in counted.data_vars if "cycles" in name or "equivalent" in name or name.endswith("status")]
-    tlp_ti.write_netcdf(counted[keep].merge(damage), output / "connection_fatigue.nc")
+    # dropping the rest rather than selecting these keeps the range bins' bounds
+    kept = counted.drop_vars([name for name in counted.data_vars if name not in keep])
+    tlp_ti.write_netcdf(kept.merge(damage), output / "connection_fatigue.nc")
 
     shape = (len(args.lengths), args.realizations)
     print(f"| tether length (m) | S_eq curved / straight, m = 3 | m = 5 | Miner's sum curved / straight ({curve.name}) | cycles per hour curved, straight |")

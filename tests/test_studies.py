@@ -103,3 +103,13 @@ def test_connection_fatigue_refuses_a_bad_site_or_seed_count(tmp_path):
     done = run_study("connection_fatigue.py", "-o", str(tmp_path / "out"), "--site", site, "--stress-per-radian", "-5")
     assert done.returncode == 2 and "--stress-per-radian must be > 0" in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_connection_fatigue_by_length_keeps_the_range_bins_bounds(tmp_path):
+    done = run_study("connection_fatigue.py", "-o", str(tmp_path), "--lengths", "300", "--realizations", "1", "--duration", "300", "--spinup", "50")
+    assert done.returncode == 0, done.stderr
+    counted = tlp_ti.open_results(tmp_path / "connection_fatigue.nc")
+    for name in ("top_slope_range", "tether_force_range"):
+        bounds = counted[f"{name}_bounds"].values
+        assert counted[name].attrs["bounds"] == f"{name}_bounds" and (bounds[:, 0] < bounds[:, 1]).all()
+    assert "| 300 |" in done.stdout
