@@ -107,12 +107,18 @@ def parameter_combinations(ds: xr.Dataset):
         if ds[name].dims == ("case",) and name != "case" and name not in REALIZATION_COORDINATES
         and np.unique(ds[name].values.astype(str)).size > 1
     ]
-    keys = [tuple(ds[name].values[i].item() for name in varying) for i in range(ds.sizes["case"])]
-    unique = list(dict.fromkeys(keys))
-    index = np.array([unique.index(key) for key in keys])
-    first = [keys.index(key) for key in unique]
-    combos = xr.Dataset(coords={name: ("combination", ds[name].values[first]) for name in varying})
-    return index, combos.assign_coords(combination=np.arange(len(unique)))
+    return group_cases(ds, varying)
+
+
+def group_cases(ds: xr.Dataset, keys, dim: str = "combination"):
+    """Cases grouped by the values of their coordinates ``keys``: each case's group number (groups
+    numbered in the order they first appear) and the groups' key values along ``dim``."""
+    labels = [tuple(ds[name].values[i].item() for name in keys) for i in range(ds.sizes["case"])]
+    position = {label: g for g, label in enumerate(dict.fromkeys(labels))}
+    index = np.array([position[label] for label in labels], dtype=np.int64)
+    first = [labels.index(label) for label in position]
+    groups = xr.Dataset(coords={name: (dim, ds[name].values[first]) for name in keys})
+    return index, groups.assign_coords({dim: np.arange(len(position))})
 
 
 def by_realization(values: xr.DataArray, index: np.ndarray, n_combinations: int) -> xr.DataArray:

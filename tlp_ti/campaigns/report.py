@@ -219,12 +219,12 @@ def populations(results: xr.Dataset, swept_keys=None) -> tuple[np.ndarray, xr.Da
         keys = [str(k) for k in np.atleast_1d(results.attrs["population_keys"]) if str(k)]
     else:
         keys = [key for key in _swept_keys(results, swept_keys) if not _is_sampled(results[key].values)]
-    labels = [tuple(results[key].values[i].item() for key in keys) for i in range(results.sizes["case"])]
-    unique = list(dict.fromkeys(labels))
-    index = np.array([unique.index(label) for label in labels], dtype=np.int64)
-    first = [labels.index(label) for label in unique]
-    coords = {key: ("population", results[key].values[first], dict(results[key].attrs)) for key in keys}
-    return index, xr.Dataset(coords=coords).assign_coords(population=np.arange(len(unique)))
+    from ..analysis import group_cases
+
+    index, groups = group_cases(results, keys, dim="population")
+    for key in keys:
+        groups[key].attrs = dict(results[key].attrs)
+    return index, groups
 
 
 def extreme_load_fit(results: xr.Dataset, capacity=None, fractile: float = FRACTILE, swept_keys=None) -> xr.Dataset:

@@ -32,13 +32,10 @@ seas), which gives the interval of the life ratio straight/curved as well.
 
 from __future__ import annotations
 
-import datetime
-
 import numpy as np
 import xarray as xr
 
-from .._version import __version__
-from ..dataset import CONVENTIONS, with_attributes
+from ..dataset import provenance, with_attributes
 from ..errors import ParameterError, check_integer, check_number
 from .fatigue import SECONDS_PER_YEAR, fatigue_damage, sn_curve
 from .long_term import SeaStateBins
@@ -213,13 +210,11 @@ def long_term_fatigue(
     ds = xr.Dataset(data, coords={"quantity": quantities, "model": models, "bin": np.arange(n), "bootstrap": np.arange(n_bootstrap)})
     simulated = seeds > 0
     ds.attrs.update(curve.attributes())
+    ds.attrs.update(provenance("Long-term fatigue of the tether-top connection over a site's sea states", "tlp_ti.reliability.fatigue_long_term.long_term_fatigue"))
+    if "source" in results.attrs:
+        ds.attrs["source"] = str(results.attrs["source"])
     ds.attrs.update(
         {
-            "Conventions": CONVENTIONS,
-            "title": "Long-term fatigue of the tether-top connection over a site's sea states",
-            "source": str(results.attrs.get("source", f"tlp_ti {__version__}")),
-            "history": f"{datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0).isoformat()} "
-            "tlp_ti.reliability.fatigue_long_term.long_term_fatigue",
             "method": "long-term fatigue: sum over the bins of probability x mean damage rate over the seeds",
             "stress_per_radian": k_theta,
             "stress_per_newton": k_force,

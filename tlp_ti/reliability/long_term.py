@@ -38,6 +38,7 @@ import scipy.optimize
 import scipy.stats
 import xarray as xr
 
+from ..analysis import by_realization, group_cases
 from ..dataset import attributes, provenance, with_attributes
 from ..errors import check_choice, check_integer, check_number
 from .site import HOURS_PER_YEAR, SMALLEST_EXCEEDANCE, JointModel, ScatterTable, SiteError, exceedance_probability, peak_period
@@ -64,19 +65,6 @@ class SeaStateBins:
     @property
     def total_left_out(self) -> float:
         return float(sum(self.left_out.values()))
-
-    def dataset(self) -> xr.Dataset:
-        ds = xr.Dataset(
-            {
-                "bin_significant_height": ("bin", self.significant_height),
-                "bin_zero_crossing_period": ("bin", self.zero_crossing_period),
-                "bin_probability": ("bin", self.probability),
-            },
-            coords={"bin": np.arange(self.n_bins)},
-        )
-        ds.attrs.update({"state_duration_hours": self.state_duration})
-        ds.attrs.update({f"left_out_{reason}": value for reason, value in self.left_out.items()})
-        return with_attributes(ds)
 
 
 def discretise(
@@ -264,17 +252,6 @@ def annual(per_state, states_per_year):
     return -np.expm1(states_per_year * np.log1p(-np.minimum(np.asarray(per_state, dtype=float), 1 - 1e-16)))
 
 
-def _per_bin(values: np.ndarray, bins: np.ndarray, n_bins: int) -> np.ndarray:
-    """(bin, seed) array of per-case values, NaN-padded, seeds in case order."""
-    counts = np.bincount(bins, minlength=n_bins)
-    table = np.full((n_bins, max(int(counts.max()), 1)), np.nan)
-    slot = np.zeros(n_bins, dtype=int)
-    for case, b in enumerate(bins):
-        table[b, slot[b]] = values[case]
-        slot[b] += 1
-    return table
-
-
 def connection_load(results: xr.Dataset) -> xr.DataArray:
     """Largest magnitude of the restoring force at the connection per case and model (N): the
     larger of |max| and |min| over the analysed window."""
@@ -321,7 +298,7 @@ def long_term_analysis(
     bootstrap_location = np.full((len(models), n_bootstrap, n), np.nan)
     bootstrap_scale = np.full_like(bootstrap_location, np.nan)
     for m, model in enumerate(models):
-        maxima = _per_bin(load.sel(model=model).values, case_bins, n)
+        maxima = by_realization(load.sel(model=model, drop=True), case_bins, n).values
         seeds = np.isfinite(maxima).sum(axis=1)
         location[m], scale[m] = gumbel_fit(maxima)
         for r, target in enumerate(targets):
@@ -429,7 +406,7 @@ def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9)
         hs[r, index] = results["significant_height"].values[cases]
         tz[r, index] = results["zero_crossing_period"].values[cases]
         for m, model in enumerate(models):
-            maxima = _per_bin(load.sel(model=model).values[cases], index, points)
+            maxima = by_realization(load.sel(model=model, drop=True).isel(case=np.flatnonzero(cases)), index, points).values
             location[m, r], scale[m, r] = gumbel_fit(maxima)
     fractile_load = state_location(location, scale, power) - scale * np.log(-np.log(fractile))
     design = np.nanmax(np.where(np.isfinite(fractile_load), fractile_load, -np.inf), axis=2)
@@ -867,16 +844,14 @@ def site_campaign_analysis(results: xr.Dataset, n_bootstrap: int = 200, confiden
     parameters, attribute ``population_keys``): the long-term analysis of its bins and the
     contour method at its contour points, along ``population``."""
     keys = [str(k) for k in np.atleast_1d(results.attrs.get("population_keys", [])) if str(k)]
-    labels = [tuple(results[k].values[i].item() for k in keys) for i in range(results.sizes["case"])]
-    unique = list(dict.fromkeys(labels))
+    index, groups = group_cases(results, keys, dim="population")
     long_term_periods = np.atleast_1d(np.asarray(results.attrs["site_return_periods"], dtype=float))
     # One load axis for every population, so that their exceedance curves share it.
     observed = connection_load(results).values
     loads = np.linspace(float(np.nanmin(observed)), 1.6 * float(np.nanmax(observed)), 200)
     parts = []
-    for label in unique:
-        members = np.array([lab == label for lab in labels])
-        population = results.isel(case=np.flatnonzero(members))
+    for number in range(groups.sizes["population"]):
+        population = results.isel(case=np.flatnonzero(index == number))
         pieces = []
         in_long_term = population["site_method"].values == "long-term"
         if in_long_term.any():
@@ -898,7 +873,7 @@ def site_campaign_analysis(results: xr.Dataset, n_bootstrap: int = 200, confiden
                 )
             )
         part = xr.merge(pieces, join="outer", compat="override", combine_attrs="override")
-        parts.append(part.expand_dims(population=[len(parts)]).assign_coords({k: ("population", [v]) for k, v in zip(keys, label)}))
+        parts.append(part.expand_dims(population=[number]).assign_coords({k: ("population", groups[k].values[[number]]) for k in keys}))
     combined = xr.concat(parts, dim="population", join="outer", combine_attrs="override")
     combined.attrs.update(provenance("N-year connection load per population of a site campaign", "tlp_ti.reliability.long_term.site_campaign_analysis"))
     combined.attrs.update({"method": "site campaign", "population_keys": keys})
