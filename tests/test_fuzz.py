@@ -52,6 +52,9 @@ CASE_ACCEPTS = {
     "tether.tension": POSITIVE,
     "tether.added_mass_coefficient": NON_NEGATIVE,
     "tether.drag_coefficient": NON_NEGATIVE,
+    "tether.loading": set(),
+    "tether.tension_model": set(),
+    "tether.wave_cutoff": set(),
     "sea.spectrum": set(),
     "sea.wave_height": NON_NEGATIVE,
     "sea.wave_period": POSITIVE,
@@ -71,6 +74,10 @@ CASE_ACCEPTS = {
     "current.surface_speed": ANY_FINITE,
     "current.keel_speed": ANY_FINITE,
     "current.keel_depth": POSITIVE,
+    "current.shape": set(),
+    "current.profile": {"nested"},
+    "current.profile_depth": POSITIVE,
+    "current.exponent": {"tiny", "number"},
     "motion.mean_offset": ANY_FINITE,
     "motion.amplitude": NON_NEGATIVE,
     "motion.period": POSITIVE,
@@ -113,7 +120,7 @@ SWEEP_OF_1_AND_2_ACCEPTED = {
     "tether.tension", "tether.added_mass_coefficient", "tether.drag_coefficient", "sea.wave_height", "sea.wave_period",
     "sea.significant_height", "sea.peak_period", "sea.gamma", "sea.wave_grid_step", "sea.water_density", "sea.ramp_duration",
     "current.surface_speed", "current.keel_speed", "current.keel_depth", "motion.mean_offset", "motion.amplitude",
-    "motion.period", "motion.ramp_duration", "solver.node_spacing",
+    "motion.period", "motion.ramp_duration", "solver.node_spacing", "current.exponent", "current.profile_depth",
 }
 CAMPAIGN_ACCEPTS = {
     "campaign.name": {"text"},
@@ -365,9 +372,9 @@ def accepted_case_values():
 # Parameters whose paper value is "not given" (None), which a file cannot write: run as sweeps
 # of their own instead of in the zip below.
 # Swept, but not written as a case coordinate.
-NOT_A_COORDINATE = {"platform.slices_per_column"}
+NOT_A_COORDINATE = {"platform.slices_per_column", "current.exponent"}
 UNSET_BY_DEFAULT = {"sea.gamma", "sea.spectrum_table", "sea.repeat_period", "sea.displaced_kinematics", "current.keel_depth",
-                    "solver.time_step", "solver.node_spacing"}
+                    "solver.time_step", "solver.node_spacing", "current.shape", "current.profile", "current.profile_depth"}
 
 
 def test_campaign_runs_every_accepted_case_value(tmp_path):
@@ -421,6 +428,8 @@ def test_campaign_runs_the_accepted_values_of_the_unset_parameters_and_the_campa
         {"campaign": {"duration": 2.0}, "sea": {"spectrum": "jonswap", "gamma": [3], "repeat_period": [3.0]},
          "current": {"keel_depth": [1e30, 1e-30, 3]}, "solver": {"node_spacing": [1e30, 3]}},
         {"campaign": {"duration": 2.0}, "sea": {"displaced_kinematics": True}},
+        {"campaign": {"duration": 2.0}, "current": {"profile": [[1, 2]]}},
+        {"campaign": {"duration": 2.0}, "current": {"shape": "power-law", "profile_depth": [1e30, 1e-30, 3]}},
         {"campaign": {"name": "abc", "seed": 0, "duration": 3, "spinup": 0}, "output": {"spectral_interval": 1e-30}},
         {"campaign": {"seed": 3, "duration": 2.0, "spinup": 1e-30}, "sea": {"spectrum": "jonswap", "realizations": 3}},
         {"campaign": {"duration": 2.0}, "fatigue": {"wohler_exponents": [1, 2], "gate": 0, "reference_cycles": 1e30}},
@@ -430,7 +439,7 @@ def test_campaign_runs_the_accepted_values_of_the_unset_parameters_and_the_campa
                                                      "stress_per_newton": 1e-30, "stress_per_radian": 3}},
         {"campaign": {"duration": 2.0}, "fatigue": {"curve": "DNV-D-seawater-cp", "stress_per_newton": 1e30, "stress_per_radian": 0}},
     ]
-    expected_cases = [6, 1, 1, 3, 1, 1, 1, 1]
+    expected_cases = [6, 1, 1, 3, 1, 3, 1, 1, 1, 1]
     for number, (sections, cases) in enumerate(zip(runs, expected_cases)):
         path = write_campaign(tmp_path / str(number), sections)
         code, out, err = run_cli(["run", str(path), "-o", str(tmp_path / str(number) / "out"), "--no-progress"])

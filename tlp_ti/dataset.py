@@ -18,6 +18,7 @@ import numpy as np
 import xarray as xr
 
 from .engine import layout
+from .engine.batch import first_wave_point
 
 CONVENTIONS = "CF-1.11"
 REFERENCES = (
@@ -69,17 +70,23 @@ VARIABLES: dict[str, dict] = {
         "long_name": "kinetic and elastic energy of platform and tethers (straight: platform and linear spring)",
     },
     "tether_displacement": {"units": "m", "long_name": "horizontal tether displacement y(z, t)"},
+    "tension": {"units": "N", "long_name": "tension of each tether T(t), with the set-down's extra buoyancy"},
+    "set_down": {"units": "m", "long_name": "platform set-down L - sqrt(L^2 - Y^2) from the tether chord"},
+    "tension_mean": {"units": "N", "long_name": "mean of the tension of each tether over the statistics window"},
+    "tension_std": {"units": "N", "long_name": "standard deviation of the tension of each tether over the statistics window"},
+    "tension_min": {"units": "N", "long_name": "minimum of the tension of each tether over the statistics window"},
+    "tension_max": {"units": "N", "long_name": "maximum of the tension of each tether over the statistics window"},
     "model_status": {
         "units": "1",
         "long_name": "run status of the case with this model",
-        "flag_values": np.array([0, 1], dtype=np.int8),
-        "flag_meanings": "ok diverged",
+        "flag_values": np.array([0, 1, 2], dtype=np.int8),
+        "flag_meanings": "ok diverged tension_beyond_time_step_stability_limit",
     },
     "status": {
         "units": "1",
         "long_name": "run status of the case (worst over its models)",
-        "flag_values": np.array([0, 1], dtype=np.int8),
-        "flag_meanings": "ok diverged",
+        "flag_values": np.array([0, 1, 2], dtype=np.int8),
+        "flag_meanings": "ok diverged tension_beyond_time_step_stability_limit",
     },
     "divergence_time": {"units": "s", "long_name": "time of the first sample found diverged (NaN: none)"},
     # analysis
@@ -261,6 +268,13 @@ VARIABLES: dict[str, dict] = {
     "tether_added_mass_coefficient": {"units": "1", "long_name": "tether added-mass coefficient Ca"},
     "tether_drag_coefficient": {"units": "1", "long_name": "tether drag coefficient Cd"},
     "tether_wave_speed": {"units": "m s-1", "long_name": "transverse wave speed along the tether sqrt(T/(m0+ma))"},
+    "tether_loading": {"long_name": "hydrodynamic loads on the tethers: none, current, or current+waves"},
+    "tether_tension_model": {"long_name": "tether tension: constant, or setdown (extra buoyancy of the platform's set-down)"},
+    "tether_wave_cutoff": {"units": "1", "long_name": "wave kinematics on the tether down to where they fall to this fraction of their top value"},
+    "tether_first_wave_point": {"units": "1", "long_name": "lowest tether point (0 = anchor, N = top) with wave kinematics; N + 1: none"},
+    "platform_waterplane_area": {"units": "m2", "long_name": "platform waterplane area A_wp of the columns piercing the surface"},
+    "current_shape": {"long_name": "current profile: linear (surface to keel), power-law or table"},
+    "current_profile": {"long_name": "current profile in words: the table's depths and speeds, or the power law"},
     "platform_preset": {"long_name": "platform hull preset"},
     "platform_mass": {"units": "kg", "long_name": "platform mass M"},
     "platform_added_mass": {"units": "kg", "long_name": "platform surge added mass A = sum (Cm - 1) rho V"},
@@ -423,6 +437,11 @@ def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
         "tether_added_mass_coefficient": column(lambda c: c.tether.added_mass_coefficient),
         "tether_drag_coefficient": column(lambda c: c.tether.drag_coefficient),
         "tether_wave_speed": speed,
+        "tether_loading": column(lambda c: c.tether.loading, object),
+        "tether_tension_model": column(lambda c: c.tether.tension_model, object),
+        "tether_wave_cutoff": column(lambda c: c.tether.wave_cutoff),
+        "tether_first_wave_point": column(first_wave_point, np.int32),
+        "platform_waterplane_area": column(lambda c: c.platform.waterplane_area),
         "platform_preset": column(lambda c: c.platform.preset, object),
         "platform_mass": column(lambda c: c.platform.mass),
         "platform_added_mass": column(lambda c: c.platform_added_mass),
@@ -446,6 +465,8 @@ def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
         "current_surface_speed": column(lambda c: c.current.surface_speed),
         "current_keel_speed": column(lambda c: c.current.keel_speed),
         "current_keel_depth": column(lambda c: c.keel_depth),
+        "current_shape": column(lambda c: c.current.resolved_shape, object),
+        "current_profile": column(lambda c: c.current.description(), object),
         "motion_mean_offset": column(lambda c: c.motion.mean_offset),
         "motion_amplitude": column(lambda c: c.motion.amplitude),
         "motion_period": column(lambda c: c.motion.period),
@@ -500,7 +521,7 @@ def _history_variables(raw, count_tension) -> dict:
         "surge": (dims, samples[..., layout.O_SURGE]),
         "surge_velocity": (dims, samples[..., layout.O_SURGE_VELOCITY]),
         "top_slope": (dims, samples[..., layout.O_TOP_SLOPE]),
-        "restoring_force": (dims, count_tension[:, None, None] * samples[..., layout.O_TOP_SLOPE]),
+        "restoring_force": (dims, _restoring_force(packed, count_tension, samples)),
         "hydrodynamic_force": (dims, samples[..., layout.O_HYDRODYNAMIC_FORCE]),
         "mechanical_energy": (dims, samples[..., layout.O_ENERGY]),
         "sea_surface_elevation": (
@@ -508,7 +529,33 @@ def _history_variables(raw, count_tension) -> dict:
             np.stack([sea_surface_elevation(c, packed.times, e) for c, e in zip(packed.cases, packed.elevation_tables)]),
         ),
         "divergence_time": (("case", "model"), diverged_time),
+        **_setdown_variables(packed, samples),
     }
+
+
+def _setdown_cases(packed) -> np.ndarray:
+    return np.array([c.tether.tension_model == "setdown" for c in packed.cases])
+
+
+def _restoring_force(packed, count_tension, samples) -> np.ndarray:
+    """n T y_z(L): the slope scaled by the constant n T, or with the set-down by n T(t)."""
+    force = count_tension[:, None, None] * samples[..., layout.O_TOP_SLOPE]
+    setdown = _setdown_cases(packed)
+    if setdown.any():
+        count = np.array([c.tether.count for c in packed.cases], dtype=float)[:, None, None]
+        varying = count * samples[..., layout.O_TENSION] * samples[..., layout.O_TOP_SLOPE]
+        force = np.where(setdown[:, None, None], varying, force)
+    return force
+
+
+def _setdown_variables(packed, samples) -> dict:
+    """The tension per tether and the set-down over time, for batches with the set-down."""
+    if not _setdown_cases(packed).any():
+        return {}
+    length = np.array([c.tether.length for c in packed.cases], dtype=float)[:, None, None]
+    surge = samples[..., layout.O_SURGE]
+    setdown = surge * surge / (length + np.sqrt(length * length - surge * surge))
+    return {"tension": (("case", "model", "time"), samples[..., layout.O_TENSION]), "set_down": (("case", "model", "time"), setdown)}
 
 
 def _statistics_variables(raw, count_tension) -> dict:
@@ -527,6 +574,17 @@ def _statistics_variables(raw, count_tension) -> dict:
     # n T > 0: the restoring force's statistics are the slope's, scaled
     for suffix, values in slope.items():
         data[f"restoring_force_{suffix}"] = (("case", "model"), scale * values)
+    if stats.setdown:
+        from .engine.collectors import SETDOWN_CHANNELS
+
+        setdown = _setdown_cases(packed)[:, None]
+        count = np.array([c.tether.count for c in packed.cases], dtype=float)[:, None]
+        first = len(STATISTIC_CHANNELS)
+        for suffix, values in (("mean", stats.mean), ("std", stats.std), ("min", stats.minimum), ("max", stats.maximum)):
+            tension = values[:, first + SETDOWN_CHANNELS.index("tension")].reshape(shape)
+            force = values[:, first + SETDOWN_CHANNELS.index("tether_force")].reshape(shape)
+            data[f"tension_{suffix}"] = (("case", "model"), tension)
+            data[f"restoring_force_{suffix}"] = (("case", "model"), np.where(setdown, count * force, data[f"restoring_force_{suffix}"][1]))
     dims = ("case", "model", "spectral_time")
     decimated = stats.decimated.reshape(n_cases, n_models, stats.n_decimated, 2)
     data["surge_series"] = (dims, decimated[..., 0])

@@ -76,6 +76,12 @@ def _case_keys() -> list[str]:
 
 
 CASE_KEYS = _case_keys()
+# Keys whose value is a table (a list of rows): a list of tables is a sweep of them.
+TABLE_KEYS = ("sea.spectrum_table", "current.profile")
+
+
+def _is_table_sweep(value) -> bool:
+    return bool(value) and all(isinstance(table, list) and table and all(isinstance(row, list) for row in table) for table in value)
 ALL_KEYS = [f"campaign.{k}" for k in CAMPAIGN_KEYS] + CASE_KEYS + [f"output.{k}" for k in OUTPUT_KEYS] + [f"fatigue.{k}" for k in FATIGUE_KEYS]
 
 
@@ -409,7 +415,7 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
     for key, value in flat.items():
         if isinstance(value, dict):
             campaign.sampled[key] = _check_distribution(file, key, value)
-        elif isinstance(value, list) and key != "sea.spectrum_table":
+        elif isinstance(value, list) and (key not in TABLE_KEYS or _is_table_sweep(value)):
             if not value:
                 raise CampaignError(file, key, "is an empty sweep: give at least one value")
             if key in in_zip:

@@ -14,13 +14,14 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..physics.case import Case, check_models, check_run_settings
+from ..physics.sea import GRAVITY
 from . import layout
 
 # Points per row are padded to a multiple of this many values (one 64-byte cache line of f64) so
 # that two threads never write the same cache line.
 ROW_PADDING = 8
 # Status codes (see dataset.VARIABLES["status"])
-STATUS_OK, STATUS_DIVERGED = 0, 1
+STATUS_OK, STATUS_DIVERGED, STATUS_UNSTABLE = 0, 1, 2
 
 
 @dataclass
@@ -46,6 +47,12 @@ class PackedBatch:
     # elevation at the platform's reference point with its rate on the same grid, or None.
     wave_tables: list = field(default_factory=list)
     elevation_tables: list = field(default_factory=list)
+    # Tether loads: the current and the regular wave's velocity amplitude at each tether point
+    # (row, point), zero for rows without loads; whether any row has loads or the set-down.
+    node_current: np.ndarray = field(default=None)
+    node_wave: np.ndarray = field(default=None)
+    loaded: bool = False
+    setdown: bool = False
 
     @property
     def n_rows(self) -> int:
@@ -160,11 +167,66 @@ def check_steps(cases, duration: float, history_interval: float, keys=None, labe
         )
 
 
-def wave_series(case: Case) -> int:
-    """Series of a random sea's wave table (kernels.W_*): inertia force and its rate, velocity and
-    acceleration at each hull position, the positions padded to pairs."""
+def hull_series(case: Case) -> int:
+    """Series of a random sea's wave table for the hull (kernels.W_*): inertia force and its rate,
+    velocity and acceleration at each hull position, the positions padded to pairs."""
     groups = len({(e.x, e.depth) for e in case.platform.elements})
     return layout.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
+
+
+def wave_series(case: Case) -> int:
+    """Series of a random sea's wave table: the hull's, then with tether.loading "current+waves"
+    velocity, acceleration and jerk at each tether point above the wave cut-off."""
+    points = case.segments + 1 - first_wave_point(case)
+    return hull_series(case) + layout.NODE_SERIES * max(points, 0)
+
+
+def point_depths(case: Case) -> np.ndarray:
+    """Depth below still water (m) at which the flow of the tether points 0 (anchor) .. N (top)
+    is taken: the tether hangs from the keel, so point j at height z_j = j L / N is at keel
+    depth + L - z_j; the top point stands for the top half cell, which moves with the platform,
+    and takes the flow at that cell's centre, dz / 4 below the keel (a current that stops at the
+    keel, as the paper's, then leaves the tether alone)."""
+    heights = np.linspace(0.0, case.tether.length, case.segments + 1)
+    depths = case.platform.keel_depth + (case.tether.length - heights)
+    depths[-1] = case.platform.keel_depth + case.node_spacing / 4.0
+    return depths
+
+
+# Frequencies on which a random sea's velocity spread over the depth is judged for the cut-off.
+CUTOFF_FREQUENCIES = 256
+
+
+def first_wave_point(case: Case) -> int:
+    """The lowest tether point whose wave kinematics are evaluated: where the velocity amplitude
+    (regular wave) or standard deviation (random sea, from the spectrum) has fallen to
+    ``tether.wave_cutoff`` of its value at the top; N + 1 (none) without wave loads. Below it the
+    velocity, and the acceleration, which decays faster still, are under that fraction of their
+    top values."""
+    nodes = case.segments
+    if not case.tether.wave_loaded:
+        return nodes + 1
+    depths = point_depths(case)
+    sea = case.sea
+    if sea.is_random:
+        from ..physics.sea import BAND, depth_attenuation, wave_numbers
+
+        if sea.spectrum == "table":
+            table = np.array(sea.spectrum_table)
+            omega = np.linspace(table[0, 0], table[-1, 0], CUTOFF_FREQUENCIES)
+        else:
+            peak = 2 * math.pi / sea.peak_period
+            omega = np.linspace(BAND[0] * peak, BAND[1] * peak, CUTOFF_FREQUENCIES)
+        weight = sea.spectral_density(omega) * omega**2
+        k = wave_numbers(omega, sea.water_depth)
+        spread = np.sqrt(np.sum(weight[None, :] * depth_attenuation(k[None, :], depths[:, None], sea.water_depth) ** 2, axis=1))
+    else:
+        spread = np.abs(sea.depth_attenuation(depths)) * (sea.wave_height > 0)
+    top = spread[-1]
+    if not top > 0:
+        return nodes + 1
+    inside = np.nonzero(spread >= case.tether.wave_cutoff * top)[0]
+    return int(max(1, inside[0]))
 
 
 def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=0.25, snapshot_times=(), dtype=np.float64) -> PackedBatch:
@@ -199,6 +261,11 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
     platform_state = np.zeros((n_rows, layout.N_PLATFORM), dtype=dtype)
     time_steps = np.zeros(len(cases))
     steps_per_sample = np.zeros(len(cases), dtype=np.int64)
+    node_current = np.zeros((n_rows, n_points), dtype=dtype)
+    node_wave = np.zeros((n_rows, n_points), dtype=dtype)
+    first_points = [first_wave_point(case) for case in cases]
+    current_at_points = [_point_current(case) for case in cases]
+    wave_at_points = [_point_wave_amplitude(case, first) for case, first in zip(cases, first_points)]
 
     for case_index, case in enumerate(cases):
         dt, steps = steps_of[case_index]
@@ -210,7 +277,20 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         for model_index, model in enumerate(models):
             row = case_index * len(models) + model_index
             row_float[row] = floats
-            row_int[row] = (layout.MODEL_CODES[model], nodes, len(element_table), steps, int(case.sea.is_random))
+            row_int[row] = (
+                layout.MODEL_CODES[model],
+                nodes,
+                len(element_table),
+                steps,
+                int(case.sea.is_random),
+                layout.LOADING_CODES[case.tether.loading],
+                layout.TENSION_CODES[case.tether.tension_model],
+                first_points[case_index],
+                hull_series(case),
+            )
+            if case.tether.loaded:
+                node_current[row, : nodes + 1] = current_at_points[case_index]
+                node_wave[row, : nodes + 1] = wave_at_points[case_index]
             elements[row, : len(element_table)] = element_table
             surge = case.motion.mean_offset if model == "prescribed" else case.initial.surge
             shape, velocity = _initial_tether(case, heights, surge)
@@ -219,7 +299,7 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
             if model != "prescribed":
                 platform_state[row, layout.P_SURGE] = surge
                 platform_state[row, layout.P_VELOCITY] = case.initial.surge_velocity
-    waves = [_wave_table(case, duration) for case in cases]
+    waves = [_wave_table(case, duration, first) for case, first in zip(cases, first_points)]
     return PackedBatch(
         cases=cases,
         models=models,
@@ -238,7 +318,28 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         steps_per_sample=steps_per_sample,
         wave_tables=[table for table, _ in waves],
         elevation_tables=[elevation for _, elevation in waves],
+        node_current=node_current,
+        node_wave=node_wave,
+        loaded=any(case.tether.loaded for case in cases),
+        setdown=any(case.tether.tension_model == "setdown" for case in cases),
     )
+
+
+def _point_current(case: Case) -> np.ndarray:
+    """The current at each tether point (zero without tether loads)."""
+    if not case.tether.loaded:
+        return np.zeros(case.segments + 1)
+    return np.asarray(case.current.speed(point_depths(case), case.keel_depth), dtype=float)
+
+
+def _point_wave_amplitude(case: Case, first: int) -> np.ndarray:
+    """The regular wave's velocity amplitude omega a f(d) at each tether point from ``first`` up
+    (zero below it, and for random seas, whose kinematics come from the wave table)."""
+    amplitude = np.zeros(case.segments + 1)
+    sea = case.sea
+    if case.tether.wave_loaded and not sea.is_random:
+        amplitude[first:] = sea.angular_frequency * sea.amplitude * sea.depth_attenuation(point_depths(case)[first:])
+    return amplitude
 
 
 def check_cases(cases) -> tuple:
@@ -273,9 +374,10 @@ def hull_groups(case: Case) -> dict:
     return {"x": x, "depth": depth, "drag": drag, "inertia": inertia, "current": case.current.speed(depth, case.keel_depth)}
 
 
-def _wave_table(case: Case, duration: float):
+def _wave_table(case: Case, duration: float, first_point: int):
     """(wave table (kernels.W_* series, grid points), elevation (value and rate, grid points)) of
-    a random sea; (None, None) for the regular wave."""
+    a random sea; (None, None) for the regular wave. With wave loads on the tether the table
+    also holds each tether point's kinematics from ``first_point`` up."""
     if not case.sea.is_random:
         return None, None
     groups = hull_groups(case)
@@ -284,12 +386,18 @@ def _wave_table(case: Case, duration: float):
     (velocity, acceleration), (force, force_rate) = synthesis.kinematics(
         groups["x"], groups["depth"], n_grid, inertia_weight=groups["inertia"]
     )
-    n_elements = len(groups["x"]) + len(groups["x"]) % 2
-    table = np.zeros((layout.W_FIRST_ELEMENT + 2 * n_elements, n_grid))
+    hull = hull_series(case)
+    table = np.zeros((wave_series(case), n_grid))
     table[layout.W_INERTIA] = force
     table[layout.W_INERTIA_RATE] = force_rate
     table[layout.W_FIRST_ELEMENT : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = velocity
     table[layout.W_FIRST_ELEMENT + 1 : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = acceleration
+    if table.shape[0] > hull:
+        depths = point_depths(case)[first_point:]
+        point_velocity, point_acceleration, point_jerk = synthesis.point_kinematics(depths, n_grid)
+        table[hull::layout.NODE_SERIES] = point_velocity
+        table[hull + 1 :: layout.NODE_SERIES] = point_acceleration
+        table[hull + 2 :: layout.NODE_SERIES] = point_jerk
     return table, synthesis.elevation(n_grid)
 
 
@@ -362,6 +470,13 @@ def _case_constants(case: Case, dt: float):
     floats[layout.F_DIVERGENCE_LIMIT] = 100.0 * tether.length
     floats[layout.F_TOP_STIFFNESS] = tether.count * tether.tension / dz
     floats[layout.F_WAVE_GRID_STEP] = sea.wave_grid_step
+    fluid = tether.fluid_inertia_per_length(rho)
+    floats[layout.F_FLUID_INERTIA] = fluid
+    floats[layout.F_INERTIA_STEP] = dt / (2.0 * mass) * fluid
+    floats[layout.F_TOP_FLUID_INERTIA] = tether.count * dz / 2.0 * fluid
+    floats[layout.F_SETDOWN_STIFFNESS] = rho * GRAVITY * platform.waterplane_area / tether.count
+    floats[layout.F_TENSION_LIMIT] = max(tether.tension, mass * dz * dz / (dt * dt))
+    floats[layout.F_LAPLACIAN_PER_TENSION] = dt / (2.0 * mass * dz * dz)
     return floats, table
 
 
@@ -372,8 +487,7 @@ MEMORY_BUDGET = 768 * 2**20
 def _bytes_per_case(case: Case, models, n_samples: int, duration: float, history: bool, n_decimated: int) -> int:
     total = 0
     if case.sea.is_random:
-        groups = len({(e.x, e.depth) for e in case.platform.elements})
-        series = layout.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
+        series = wave_series(case)
         # the table, its FFT work arrays and the synthesis' complex spectra
         total += 4 * series * (int(math.ceil(duration / case.sea.wave_grid_step)) + 2) * 8
     if history:

@@ -16,6 +16,9 @@ STATISTIC_CHANNELS = {
     "hydrodynamic_force": layout.O_HYDRODYNAMIC_FORCE,
     "surge_velocity": layout.O_SURGE_VELOCITY,
 }
+# With the set-down (tether.tension_model "setdown") also the tension and the force per tether
+# T y_z(L), whose statistics are no longer the slope's scaled.
+SETDOWN_CHANNELS = ("tension", "tether_force")
 
 
 class HistoryCollector:
@@ -50,7 +53,8 @@ class StatisticsCollector:
         self.n_decimated = len(range(self.first, packed.n_samples, self.stride))
         self.decimated_times = (self.first + self.stride * np.arange(self.n_decimated)) * interval
         self.channels = list(STATISTIC_CHANNELS.values())
-        shape = (rows, len(self.channels))
+        self.setdown = bool(getattr(packed, "setdown", False))
+        shape = (rows, len(self.channels) + (len(SETDOWN_CHANNELS) if self.setdown else 0))
         self.count = 0
         self._mean = np.zeros(shape)
         self._m2 = np.zeros(shape)
@@ -81,7 +85,11 @@ class StatisticsCollector:
         begin = max(start, self.first)
         if begin >= stop:
             return
-        values = chunk[:, begin - start : stop - start][:, :, self.channels]
+        window = chunk[:, begin - start : stop - start]
+        values = window[:, :, self.channels]
+        if self.setdown:
+            tension = window[:, :, layout.O_TENSION]
+            values = np.concatenate([values, tension[:, :, None], (tension * window[:, :, layout.O_TOP_SLOPE])[:, :, None]], axis=2)
         self.minimum = np.minimum(self.minimum, values.min(axis=1))
         self.maximum = np.maximum(self.maximum, values.max(axis=1))
         self.pending = np.concatenate([self.pending, values.transpose(0, 2, 1)], axis=2)

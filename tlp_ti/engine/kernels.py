@@ -53,11 +53,24 @@ from .layout import (
     F_DIVERGENCE_LIMIT,
     F_TOP_STIFFNESS,
     F_WAVE_GRID_STEP,
+    F_FLUID_INERTIA,
+    F_INERTIA_STEP,
+    F_TOP_FLUID_INERTIA,
+    F_SETDOWN_STIFFNESS,
+    F_TENSION_LIMIT,
+    F_LAPLACIAN_PER_TENSION,
     I_MODEL,
     I_NODES,
     I_ELEMENTS,
     I_STEPS_PER_SAMPLE,
     I_WAVE_TABLE,
+    I_LOADING,
+    I_TENSION_MODEL,
+    I_FIRST_WAVE_NODE,
+    I_NODE_SERIES,
+    LOAD_NONE,
+    TENSION_SETDOWN,
+    NODE_SERIES,
     W_INERTIA,
     W_INERTIA_RATE,
     W_FIRST_ELEMENT,
@@ -73,6 +86,7 @@ from .layout import (
     O_HYDRODYNAMIC_FORCE,
     O_ENERGY,
     O_SURGE_VELOCITY,
+    O_TENSION,
     SLOPE_DIVERGENCE_LIMIT,
 )
 
@@ -135,6 +149,22 @@ def advance_phase(row_float: ti.template(), row, cos_phase, sin_phase, t_next, s
 
 
 @ti.func
+def table_weights(row_float: ti.template(), wave_origin: ti.template(), row, t, wave_ramp):
+    """The wave table's grid point before t and the cubic Hermite weights at t (times the ramp)."""
+    grid_step = row_float[row, F_WAVE_GRID_STEP]
+    position = t / grid_step - wave_origin[row]
+    point = ti.cast(ti.floor(position), ti.i32)
+    s = position - point
+    s2 = s * s
+    s3 = s2 * s
+    h00 = (2.0 * s3 - 3.0 * s2 + 1.0) * wave_ramp
+    h10 = (s3 - 2.0 * s2 + s) * grid_step * wave_ramp
+    h01 = (3.0 * s2 - 2.0 * s3) * wave_ramp
+    h11 = (s3 - s2) * grid_step * wave_ramp
+    return point, h00, h10, h01, h11
+
+
+@ti.func
 def morison(row_float: ti.template(), row_int: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, n_elements, t, cos_phase, sin_phase, velocity):
     """Wave inertia and platform drag at time t, with the drag's derivative in the platform velocity.
 
@@ -149,16 +179,7 @@ def morison(row_float: ti.template(), row_int: ti.template(), elements: ti.templ
     h01 = 0.0
     h11 = 0.0
     if tabled:
-        grid_step = row_float[row, F_WAVE_GRID_STEP]
-        position = t / grid_step - wave_origin[row]
-        point = ti.cast(ti.floor(position), ti.i32)
-        s = position - point
-        s2 = s * s
-        s3 = s2 * s
-        h00 = (2.0 * s3 - 3.0 * s2 + 1.0) * wave_ramp
-        h10 = (s3 - 2.0 * s2 + s) * grid_step * wave_ramp
-        h01 = (3.0 * s2 - 2.0 * s3) * wave_ramp
-        h11 = (s3 - s2) * grid_step * wave_ramp
+        point, h00, h10, h01, h11 = table_weights(row_float, wave_origin, row, t, wave_ramp)
         inertia = (
             h00 * wave[row, W_INERTIA, point]
             + h10 * wave[row, W_INERTIA_RATE, point]
@@ -232,7 +253,11 @@ def initialise(
     platform_state: ti.template(),
     wave: ti.template(),
     wave_origin: ti.template(),
+    node_current: ti.template(),
+    node_wave: ti.template(),
     n_rows: ti.i32,
+    loaded: ti.template(),
+    setdown: ti.template(),
 ):
     """Turn the state at t = 0 (y, v and Y, Y' synchronous) into the staggered start
     v^{-1/2} = v^0 - dt/2 a^0 (V^{-3/2} likewise), so that the scheme starts at second order."""
@@ -246,7 +271,6 @@ def initialise(
         dz = row_float[row, F_DZ]
         mass = row_float[row, F_MASS]
         drag = row_float[row, F_DRAG]
-        tension = row_float[row, F_TENSION]
         if model == PRESCRIBED:
             surge = prescribed_surge(row_float, row, 0.0)
             before = prescribed_surge(row_float, row, -dt)
@@ -254,16 +278,34 @@ def initialise(
             platform_state[row, P_VELOCITY] = (surge - before) / dt
             platform_state[row, P_PREVIOUS_VELOCITY] = (before - prescribed_surge(row_float, row, -2.0 * dt)) / dt
             y[row, nodes] = surge
+        surge = platform_state[row, P_SURGE]
+        tension, unused_laplacian, unused_top_stiffness, straight_stiffness = tension_state(row_float, row_int, row, surge, setdown)
+        cos_phase, sin_phase = wave_phase(row_float, row, 0.0, surge)
+        point = 0
+        h00 = 0.0
+        h10 = 0.0
+        h01 = 0.0
+        h11 = 0.0
+        cw = 0.0
+        sw = 0.0
+        is_loaded = 0
+        if ti.static(loaded):
+            if row_int[row, I_LOADING] != LOAD_NONE:
+                is_loaded = 1
+                point, h00, h10, h01, h11, cw, sw = flow_context(row_float, row_int, wave_origin, row, 0.0, cos_phase, sin_phase)
         if model != STRAIGHT:
             for j in range(1, nodes):
                 curvature = (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) / (dz * dz)
                 velocity = v[row, j]
-                acceleration = (tension * curvature - drag * ti.abs(velocity) * velocity) / mass
+                load = -drag * ti.abs(velocity) * velocity
+                if ti.static(loaded):
+                    if is_loaded != 0:
+                        shift, wave_acceleration = point_flow(row_int, node_current, node_wave, wave, row, j, point, h00, h10, h01, h11, cw, sw)
+                        load = drag * ti.abs(shift - velocity) * (shift - velocity) + row_float[row, F_FLUID_INERTIA] * wave_acceleration
+                acceleration = (tension * curvature + load) / mass
                 v[row, j] = velocity - 0.5 * dt * acceleration
         if model != PRESCRIBED:
-            surge = platform_state[row, P_SURGE]
             velocity = platform_state[row, P_VELOCITY]
-            cos_phase, sin_phase = wave_phase(row_float, row, 0.0, surge)
             inertia, platform_drag, unused_slope = morison(
                 row_float, row_int, elements, wave, wave_origin, row, row_int[row, I_ELEMENTS], 0.0, cos_phase, sin_phase, velocity
             )
@@ -271,10 +313,19 @@ def initialise(
             dynamic_mass = row_float[row, F_PLATFORM_MASS]
             if model == CURVED:
                 force -= row_float[row, F_COUNT] * tension * (surge - y[row, nodes - 1]) / dz
-                force -= row_float[row, F_TOP_DRAG] * ti.abs(velocity) * velocity
+                if is_loaded != 0:
+                    top_shift, top_acceleration = point_flow(row_int, node_current, node_wave, wave, row, nodes, point, h00, h10, h01, h11, cw, sw)
+                    relative = top_shift - velocity
+                    force += row_float[row, F_TOP_DRAG] * ti.abs(relative) * relative + row_float[row, F_TOP_FLUID_INERTIA] * top_acceleration
+                else:
+                    force -= row_float[row, F_TOP_DRAG] * ti.abs(velocity) * velocity
                 dynamic_mass += row_float[row, F_TOP_MASS]
             else:
-                force -= row_float[row, F_STRAIGHT_STIFFNESS] * surge
+                force -= straight_stiffness * surge
+                if is_loaded != 0:
+                    force += row_float[row, F_COUNT] / row_float[row, F_LENGTH] * straight_load(
+                        row_float, row_int, node_current, node_wave, wave, row, nodes, point, h00, h10, h01, h11, cw, sw
+                    )
             acceleration = force / dynamic_mass
             platform_state[row, P_VELOCITY] = velocity - 0.5 * dt * acceleration
             platform_state[row, P_PREVIOUS_VELOCITY] = velocity - 1.5 * dt * acceleration
@@ -311,14 +362,137 @@ def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), r
     return below_top, kinetic, potential
 
 
+# Tether loads (tether.loading) -------------------------------------------------------------------
+# A loaded row's tether points feel the flow U(d) + u(d, t) (current, wave velocity) and the wave
+# inertia (1 + Ca) rho pi D^2 / 4 du/dt. The drag on the relative velocity stays implicit: with
+# the mid-step velocity w and the flow s, w - s = q solves q + b |q| q = r - s, the closed-form
+# root of the unloaded scheme applied to the shifted unknown.
+
+
 @ti.func
-def platform_step(row_float: ti.template(), row_int: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass):
-    """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force at n)."""
+def setdown_tension(row_float: ti.template(), row, surge):
+    """T0 + rho g A_wp s / n with the chord's set-down s = L - sqrt(L^2 - Y^2), written
+    Y^2 / (L + sqrt(L^2 - Y^2)) (no cancellation at small offsets; NaN beyond |Y| = L)."""
+    length = row_float[row, F_LENGTH]
+    setdown = surge * surge / (length + ti.sqrt(length * length - surge * surge))
+    return row_float[row, F_TENSION] + row_float[row, F_SETDOWN_STIFFNESS] * setdown
+
+
+@ti.func
+def flow_context(row_float: ti.template(), row_int: ti.template(), wave_origin: ti.template(), row, t, cos_phase, sin_phase):
+    """What every loaded point needs to evaluate the waves at time t: the table's grid point and
+    Hermite weights (random sea), or the regular wave's ramp cos(phase) and omega ramp sin(phase)
+    (velocity and acceleration per unit velocity amplitude)."""
+    wave_ramp = ramp(t, row_float[row, F_WAVE_RAMP])
+    point = 0
+    h00 = 0.0
+    h10 = 0.0
+    h01 = 0.0
+    h11 = 0.0
+    cw = 0.0
+    sw = 0.0
+    if row_int[row, I_LOADING] != LOAD_NONE and row_int[row, I_FIRST_WAVE_NODE] <= row_int[row, I_NODES]:
+        if row_int[row, I_WAVE_TABLE] != 0:
+            point, h00, h10, h01, h11 = table_weights(row_float, wave_origin, row, t, wave_ramp)
+        else:
+            cw = wave_ramp * cos_phase
+            sw = row_float[row, F_WAVE_FREQUENCY] * wave_ramp * sin_phase
+    return point, h00, h10, h01, h11, cw, sw
+
+
+@ti.func
+def point_flow(row_int: ti.template(), node_current: ti.template(), node_wave: ti.template(), wave: ti.template(), row, j, point, h00, h10, h01, h11, cw, sw):
+    """(flow velocity U + u, wave acceleration du/dt) at tether point j."""
+    shift = node_current[row, j]
+    acceleration = 0.0
+    first = row_int[row, I_FIRST_WAVE_NODE]
+    if j >= first:
+        if row_int[row, I_WAVE_TABLE] != 0:
+            u = row_int[row, I_NODE_SERIES] + NODE_SERIES * (j - first)
+            shift += h00 * wave[row, u, point] + h10 * wave[row, u + 1, point] + h01 * wave[row, u, point + 1] + h11 * wave[row, u + 1, point + 1]
+            acceleration = (
+                h00 * wave[row, u + 1, point] + h10 * wave[row, u + 2, point] + h01 * wave[row, u + 1, point + 1] + h11 * wave[row, u + 2, point + 1]
+            )
+        else:
+            shift += node_wave[row, j] * cw
+            acceleration = node_wave[row, j] * sw
+    return shift, acceleration
+
+
+@ti.func
+def loaded_sweep(
+    row_int: ti.template(), y: ti.template(), v: ti.template(), snapshots: ti.template(), node_current: ti.template(), node_wave: ti.template(), wave: ti.template(),
+    row, nodes, half_laplacian, four_b, inertia_step, dt, slot, point, h00, h10, h01, h11, cw, sw, diagnostics: ti.template(),
+):
+    """:func:`tether_sweep` for a loaded row: the points below the wave cut-off feel the current
+    only (a loop LLVM vectorises), those above it the current and the waves."""
+    kinetic = 0.0
+    potential = 0.0
+    if ti.static(diagnostics):
+        for j in range(1, nodes + 1):
+            stretch = y[row, j] - y[row, j - 1]
+            potential += stretch * stretch
+        if slot >= 0:
+            for j in range(1, nodes):
+                snapshots[row, slot, j] = y[row, j]
+    split = ti.max(1, ti.min(row_int[row, I_FIRST_WAVE_NODE], nodes))
+    for j in range(1, split):
+        old_velocity = v[row, j]
+        rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1])
+        relative = rhs - node_current[row, j]
+        mid_velocity = node_current[row, j] + 2.0 * relative / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(relative)))
+        v[row, j] = 2.0 * mid_velocity - old_velocity
+        if ti.static(diagnostics):
+            kinetic += mid_velocity * mid_velocity
+    for j in range(split, nodes):
+        shift, acceleration = point_flow(row_int, node_current, node_wave, wave, row, j, point, h00, h10, h01, h11, cw, sw)
+        old_velocity = v[row, j]
+        rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + inertia_step * acceleration
+        relative = rhs - shift
+        mid_velocity = shift + 2.0 * relative / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(relative)))
+        v[row, j] = 2.0 * mid_velocity - old_velocity
+        if ti.static(diagnostics):
+            kinetic += mid_velocity * mid_velocity
+    below_top = y[row, nodes - 1]
+    for j in range(1, nodes):
+        y[row, j] = y[row, j] + dt * v[row, j]
+    return below_top, kinetic, potential
+
+
+@ti.func
+def straight_load(row_float: ti.template(), row_int: ti.template(), node_current: ti.template(), node_wave: ti.template(), wave: ti.template(), row, nodes, point, h00, h10, h01, h11, cw, sw):
+    """The straight model's distributed load, taken quasi-statically: the flow's load on the
+    tether held straight (as the paper's straight model, it ignores the tether's own motion
+    through the water), its moment about the anchor per unit length I = integral f(z) z dz
+    (trapezoidal over the tether points). One tether's top slope is Y/L - I / (T L), and the n
+    tethers push the platform with n I / L."""
+    dz = row_float[row, F_DZ]
+    drag = row_float[row, F_DRAG]
+    fluid = row_float[row, F_FLUID_INERTIA]
+    moment = 0.0
+    for j in range(1, nodes + 1):
+        z = j * dz
+        weight = dz * z
+        if j == nodes:
+            weight = 0.5 * dz * z
+        shift, acceleration = point_flow(row_int, node_current, node_wave, wave, row, j, point, h00, h10, h01, h11, cw, sw)
+        moment += weight * (drag * ti.abs(shift) * shift + fluid * acceleration)
+    return moment
+
+
+@ti.func
+def platform_step(
+    row_float: ti.template(), row_int: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
+    top_stiffness, straight_stiffness, loaded: ti.template(), node_current: ti.template(), node_wave: ti.template(), point, h00, h10, h01, h11, cw, sw, top_shift, top_acceleration,
+):
+    """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force
+    at n, the straight model's load moment I at n (loaded rows, else 0))."""
     dt = row_float[row, F_DT]
     new_surge = 0.0
     new_velocity = 0.0
     mid_velocity = 0.0
     hydrodynamic_force = ti.math.nan
+    load_moment = 0.0
     if model == PRESCRIBED:
         new_surge = prescribed_surge(row_float, row, t + dt)
         new_velocity = (new_surge - surge) / dt
@@ -330,18 +504,33 @@ def platform_step(row_float: ti.template(), row_int: ti.template(), elements: ti
         )
         known = inertia + platform_drag - drag_slope * guess
         implicit = 2.0 * dynamic_mass / dt - drag_slope
+        is_loaded = 0
+        if ti.static(loaded):
+            if row_int[row, I_LOADING] != LOAD_NONE:
+                is_loaded = 1
         if model == CURVED:
-            known -= row_float[row, F_TOP_STIFFNESS] * (surge - below_top)
-            top = row_float[row, F_TOP_DRAG] * ti.abs(guess)
-            known += top * guess  # -(top |g| g) + (2 top |g|) g: the top half-cell's drag, linearised
-            implicit += 2.0 * top
+            known -= top_stiffness * (surge - below_top)
+            if is_loaded != 0:
+                # the top half-cells' drag on the relative velocity e = s - V, linearised about
+                # the guess, and their wave inertia
+                relative = top_shift - guess
+                top = row_float[row, F_TOP_DRAG] * ti.abs(relative)
+                known += top * relative + 2.0 * top * guess + row_float[row, F_TOP_FLUID_INERTIA] * top_acceleration
+                implicit += 2.0 * top
+            else:
+                top = row_float[row, F_TOP_DRAG] * ti.abs(guess)
+                known += top * guess  # -(top |g| g) + (2 top |g|) g: the top half-cell's drag, linearised
+                implicit += 2.0 * top
         else:
-            known -= row_float[row, F_STRAIGHT_STIFFNESS] * surge
+            known -= straight_stiffness * surge
+            if is_loaded != 0:
+                load_moment = straight_load(row_float, row_int, node_current, node_wave, wave, row, row_int[row, I_NODES], point, h00, h10, h01, h11, cw, sw)
+                known += row_float[row, F_COUNT] / row_float[row, F_LENGTH] * load_moment
         mid_velocity = (2.0 * dynamic_mass / dt * velocity_half + known) / implicit
         new_velocity = 2.0 * mid_velocity - velocity_half
         new_surge = surge + dt * new_velocity
         hydrodynamic_force = inertia + platform_drag + drag_slope * (mid_velocity - guess)
-    return new_surge, new_velocity, mid_velocity, hydrodynamic_force
+    return new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment
 
 
 @ti.func
@@ -351,6 +540,20 @@ def top_slope(model, surge, below_top, length, dz, tension, mass, drag, accelera
     slope = surge / length
     if model != STRAIGHT:
         slope = (surge - below_top) / dz + 0.5 * dz / tension * (mass * acceleration + drag * ti.abs(mid_velocity) * mid_velocity)
+    return slope
+
+
+@ti.func
+def loaded_top_slope(row_float: ti.template(), row, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment):
+    """:func:`top_slope` of a loaded row: the top half-cell's balance with its drag on the
+    relative velocity and its wave inertia; the straight model's Y/L less its load moment / (T L)."""
+    length = row_float[row, F_LENGTH]
+    slope = surge / length - load_moment / (tension * length)
+    if model != STRAIGHT:
+        dz = row_float[row, F_DZ]
+        relative = top_shift - mid_velocity
+        load = row_float[row, F_DRAG] * ti.abs(relative) * relative + row_float[row, F_FLUID_INERTIA] * top_acceleration
+        slope = (surge - below_top) / dz + 0.5 * dz / tension * (row_float[row, F_MASS] * acceleration - load)
     return slope
 
 
@@ -509,6 +712,79 @@ def count_cycles(
             reversal_count[row] = 0
 
 
+@ti.func
+def tension_state(row_float: ti.template(), row_int: ti.template(), row, surge, setdown: ti.template()):
+    """(tension, half Laplacian factor, top stiffness n T / dz, straight stiffness n T / L) at the
+    start of a step: the row's constants, or with the set-down their values at the offset."""
+    tension = row_float[row, F_TENSION]
+    half_laplacian = row_float[row, F_HALF_LAPLACIAN]
+    top_stiffness = row_float[row, F_TOP_STIFFNESS]
+    straight_stiffness = row_float[row, F_STRAIGHT_STIFFNESS]
+    if ti.static(setdown):
+        if row_int[row, I_TENSION_MODEL] == TENSION_SETDOWN:
+            tension = setdown_tension(row_float, row, surge)
+            half_laplacian = row_float[row, F_LAPLACIAN_PER_TENSION] * tension
+            top_stiffness = row_float[row, F_COUNT] * tension / row_float[row, F_DZ]
+            straight_stiffness = row_float[row, F_COUNT] * tension / row_float[row, F_LENGTH]
+    return tension, half_laplacian, top_stiffness, straight_stiffness
+
+
+@ti.func
+def step_row(
+    row_float: ti.template(), row_int: ti.template(), elements: ti.template(), y: ti.template(), v: ti.template(), snapshots: ti.template(),
+    wave: ti.template(), wave_origin: ti.template(), node_current: ti.template(), node_wave: ti.template(),
+    row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
+    diagnostics: ti.template(), loaded: ti.template(), setdown: ti.template(),
+):
+    """One time step of a row from time t: the tether (unless straight), then the platform.
+    Returns the new platform state, the top slope at t and what the recording step stores."""
+    dt = row_float[row, F_DT]
+    four_b = row_float[row, F_FOUR_B]
+    tension, half_laplacian, top_stiffness, straight_stiffness = tension_state(row_float, row_int, row, surge, setdown)
+    point = 0
+    h00 = 0.0
+    h10 = 0.0
+    h01 = 0.0
+    h11 = 0.0
+    cw = 0.0
+    sw = 0.0
+    top_shift = 0.0
+    top_acceleration = 0.0
+    is_loaded = 0
+    if ti.static(loaded):
+        if row_int[row, I_LOADING] != LOAD_NONE:
+            is_loaded = 1
+            point, h00, h10, h01, h11, cw, sw = flow_context(row_float, row_int, wave_origin, row, t, cos_phase, sin_phase)
+            top_shift, top_acceleration = point_flow(row_int, node_current, node_wave, wave, row, nodes, point, h00, h10, h01, h11, cw, sw)
+    below_top = 0.0
+    kinetic = 0.0
+    potential = 0.0
+    if model != STRAIGHT:
+        if ti.static(loaded):
+            if is_loaded != 0:
+                below_top, kinetic, potential = loaded_sweep(
+                    row_int, y, v, snapshots, node_current, node_wave, wave, row, nodes, half_laplacian, four_b, row_float[row, F_INERTIA_STEP], dt, slot,
+                    point, h00, h10, h01, h11, cw, sw, diagnostics,
+                )
+            else:
+                below_top, kinetic, potential = tether_sweep(y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
+        else:
+            below_top, kinetic, potential = tether_sweep(y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
+    new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
+        row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
+        top_stiffness, straight_stiffness, loaded, node_current, node_wave, point, h00, h10, h01, h11, cw, sw, top_shift, top_acceleration,
+    )
+    acceleration = (new_velocity - velocity_half) / dt
+    slope = 0.0
+    if is_loaded != 0:
+        slope = loaded_top_slope(row_float, row, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment)
+    else:
+        slope = top_slope(
+            model, surge, below_top, row_float[row, F_LENGTH], row_float[row, F_DZ], tension, row_float[row, F_MASS], row_float[row, F_DRAG], acceleration, mid_velocity
+        )
+    return new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, straight_stiffness
+
+
 @ti.kernel
 def advance(
     row_float: ti.template(),
@@ -519,6 +795,8 @@ def advance(
     platform_state: ti.template(),
     wave: ti.template(),
     wave_origin: ti.template(),
+    node_current: ti.template(),
+    node_wave: ti.template(),
     status: ti.template(),
     samples: ti.template(),
     snapshots: ti.template(),
@@ -533,6 +811,8 @@ def advance(
     cycle_direction: ti.template(),
     cycle_first_sample: ti.i32,
     gate: float,
+    loaded: ti.template(),
+    setdown: ti.template(),
 ):
     """Advance rows 0..n_rows-1 from sample ``first_sample`` to just past ``stop_sample - 1``,
     storing the tether shapes of the last sample in snapshot ``last_snapshot_slot`` (-1: none).
@@ -543,6 +823,8 @@ def advance(
     ``cycles`` (compile-time): the top slope of every step from sample ``cycle_first_sample`` on
     also goes to the row's turning-point tracker, whose turning points fill ``reversals``
     (emptied by :func:`count_cycles` after each launch); off, none of it is compiled.
+    ``loaded``, ``setdown`` (compile-time): some rows of the batch have tether loads or the
+    set-down; off, the paper's model alone is compiled.
     """
     ti.loop_config(block_dim=LaunchConfig.block_dim)
     # The loop runs over the fields' fixed capacity: with a compile-time bound LLVM knows the
@@ -554,18 +836,13 @@ def advance(
             n_elements = row_int[row, I_ELEMENTS]
             steps_per_sample = row_int[row, I_STEPS_PER_SAMPLE]
             dt = row_float[row, F_DT]
-            half_laplacian = row_float[row, F_HALF_LAPLACIAN]
-            four_b = row_float[row, F_FOUR_B]
             dz = row_float[row, F_DZ]
             mass = row_float[row, F_MASS]
-            drag = row_float[row, F_DRAG]
-            tension = row_float[row, F_TENSION]
             count = row_float[row, F_COUNT]
-            length = row_float[row, F_LENGTH]
             platform_mass = row_float[row, F_PLATFORM_MASS]
             top_mass = row_float[row, F_TOP_MASS]
-            stiffness = row_float[row, F_STRAIGHT_STIFFNESS]
             divergence_limit = row_float[row, F_DIVERGENCE_LIMIT]
+            tension_limit = row_float[row, F_TENSION_LIMIT]
             dynamic_mass = platform_mass
             if model == CURVED:
                 dynamic_mass += top_mass
@@ -592,19 +869,13 @@ def advance(
                     plain_steps = 0
                 for step_in_block in range(plain_steps):
                     t = (first_plain + step_in_block) * dt
-                    below_top = 0.0
-                    if model != STRAIGHT:
-                        below_top, unused_kinetic, unused_potential = tether_sweep(
-                            y, v, snapshots, row, nodes, half_laplacian, four_b, dt, -1, False
-                        )
-                    new_surge, new_velocity, plain_mid, unused_force = platform_step(
-                        row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
+                    new_surge, new_velocity, plain_mid, unused_force, plain_slope, unused_below, unused_kinetic, unused_potential, unused_tension, unused_stiffness = step_row(
+                        row_float, row_int, elements, y, v, snapshots, wave, wave_origin, node_current, node_wave,
+                        row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, -1,
+                        False, loaded, setdown,
                     )
                     if ti.static(cycles):
                         if sample > cycle_first_sample:
-                            plain_slope = top_slope(
-                                model, surge, below_top, length, dz, tension, mass, drag, (new_velocity - velocity_half) / dt, plain_mid
-                            )
                             tracked = track_turning_point(reversals, row, plain_slope, gate, direction, candidate, n_reversals)
                             direction = ti.cast(tracked[0], ti.i32)
                             candidate = tracked[1]
@@ -620,22 +891,15 @@ def advance(
                 slot = -1
                 if sample == stop_sample - 1:
                     slot = last_snapshot_slot
-                below_top = 0.0
-                kinetic = 0.0
-                potential = 0.0
-                if model != STRAIGHT:
-                    below_top, kinetic, potential = tether_sweep(
-                        y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, True
-                    )
-                new_surge, new_velocity, mid_velocity, hydrodynamic_force = platform_step(
-                    row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass
+                new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, stiffness = step_row(
+                    row_float, row_int, elements, y, v, snapshots, wave, wave_origin, node_current, node_wave,
+                    row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
+                    True, loaded, setdown,
                 )
                 # The next plain step's phase evaluated anew, exactly as a launch that starts at the
                 # next sample does: results do not depend on where a run is cut into launches.
                 if steps_per_sample > 1:
                     cos_phase, sin_phase = wave_phase(row_float, row, (sample * steps_per_sample + 1) * dt, new_surge)
-                acceleration = (new_velocity - velocity_half) / dt
-                slope = top_slope(model, surge, below_top, length, dz, tension, mass, drag, acceleration, mid_velocity)
                 energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge
                 if model != STRAIGHT:
                     energy = 0.5 * top_mass * mid_velocity * mid_velocity + count * (
@@ -651,24 +915,31 @@ def advance(
                             snapshots[row, slot, j] = surge * j / nodes
                 out = sample - first_sample
                 diverged = not (ti.abs(surge) < divergence_limit and ti.abs(slope) < SLOPE_DIVERGENCE_LIMIT)
+                unstable = False
+                if ti.static(setdown):
+                    unstable = not tension <= tension_limit
                 if ti.static(cycles):
                     if sample >= cycle_first_sample and not diverged:
                         tracked = track_turning_point(reversals, row, slope, gate, direction, candidate, n_reversals)
                         direction = ti.cast(tracked[0], ti.i32)
                         candidate = tracked[1]
                         n_reversals = ti.cast(tracked[2], ti.i32)
-                if not diverged:
+                if not diverged and not unstable:
                     samples[row, out, O_SURGE] = surge
                     samples[row, out, O_TOP_SLOPE] = slope
                     samples[row, out, O_HYDRODYNAMIC_FORCE] = hydrodynamic_force
                     samples[row, out, O_ENERGY] = energy
                     samples[row, out, O_SURGE_VELOCITY] = mid_velocity
+                    samples[row, out, O_TENSION] = tension
                 velocity_previous = velocity_half
                 velocity_half = new_velocity
                 surge = new_surge
                 y[row, nodes] = surge
                 if diverged:
                     status[row] = 1
+                    break
+                if unstable:
+                    status[row] = 2
                     break
             platform_state[row, P_SURGE] = surge
             platform_state[row, P_VELOCITY] = velocity_half

@@ -99,6 +99,8 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         "elements": (ti_float, (rows, sizes["elements"], layout.N_ELEMENT)),
         "y": (ti_float, (rows, sizes["points"])),
         "v": (ti_float, (rows, sizes["points"])),
+        "node_current": (ti_float, (rows, sizes["points"])),
+        "node_wave": (ti_float, (rows, sizes["points"])),
         "platform_state": (ti_float, (rows, layout.N_PLATFORM)),
         "status": (ti.i32, (rows,)),
         "samples": (ti_float, (rows, chunk, layout.N_OUTPUT)),
@@ -193,7 +195,7 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
     start_time = time.perf_counter()
     fields = _device_buffers(packed, ti_float, config, cycles)
     rows = packed.n_rows
-    for name in ("row_float", "elements", "y", "v", "platform_state"):
+    for name in ("row_float", "elements", "y", "v", "platform_state", "node_current", "node_wave"):
         _load(fields[name], getattr(packed, name).astype(dtype))
     _load(fields["row_int"], packed.row_int.astype(np.int32))
     fields["status"].fill(0)
@@ -221,7 +223,8 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
         counting = [True, *cycle_fields, cycles.first, cycles.counting.gate]
     chunk = max(1, min(chunk, LAUNCH_WORK // _work_per_sample(packed)))
     plan = _launch_plan(packed, chunk)
-    waves = [fields["wave"], fields["wave_origin"]]
+    waves = [fields["wave"], fields["wave_origin"], fields["node_current"], fields["node_wave"]]
+    switches = [bool(packed.loaded), bool(packed.setdown)]
 
     def count(closing):
         K.count_cycles(
@@ -237,12 +240,12 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
             K.load_wave_window(values.astype(dtype), origins, fields["wave"], fields["wave_origin"])
 
     load_waves(*plan[0][:2])
-    K.initialise(*state, *waves, rows)
+    K.initialise(*state, *waves, rows, *switches)
     for start, stop, slot in plan:
         if start > 0:
             load_waves(start, stop)
         fields["samples"].fill(np.nan)
-        K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot, *counting)
+        K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot, *counting, *switches)
         if cycles is not None:
             if cycles.keep_reversals:
                 cycles.add_reversals(fields["reversal_count"].to_numpy()[:rows], fields["reversals"].to_numpy()[:rows])

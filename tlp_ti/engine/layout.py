@@ -8,7 +8,9 @@ batches; all f64 unless stated; only rows 0..n_rows-1 are advanced):
   ``elements[row, element, E_*]`` Morison element constants;
   ``y``, ``v`` [row, point]: tether displacement y^n and velocity v^{n-1/2}, point N = platform;
   ``platform_state[row, P_*]``: Y^n, V^{n-1/2}, V^{n-3/2};
-  ``status[row]`` (i32): 0 running, 1 diverged;
+  ``status[row]`` (i32): 0 running, 1 diverged, 2 tension beyond the time step's stability limit;
+  ``node_current[row, point]`` current at each tether point, ``node_wave[row, point]`` the
+  regular wave's velocity amplitude there (tether.loading);
   ``samples[row, sample - first_sample, O_*]`` outputs; ``snapshots[row, slot, point]`` tether shapes.
 """
 
@@ -43,7 +45,14 @@ F_MOTION_RAMP = 21
 F_DIVERGENCE_LIMIT = 22  # |Y| beyond this (m) counts as diverged
 F_TOP_STIFFNESS = 23  # n T / dz (N/m): the tethers' pull on the platform is F_TOP_STIFFNESS (Y - y_{N-1})
 F_WAVE_GRID_STEP = 24  # time step of the wave table (s), random seas
-N_ROW_FLOAT = 25
+# Tether loads and set-down (used only by rows whose I_LOADING / I_TENSION_MODEL ask for them)
+F_FLUID_INERTIA = 25  # (1 + Ca) rho pi D^2 / 4 (kg/m): wave inertia load per unit du/dt
+F_INERTIA_STEP = 26  # dt / (2 m) F_FLUID_INERTIA: the wave inertia's share of a node's mid-step velocity per unit du/dt
+F_TOP_FLUID_INERTIA = 27  # n dz / 2 F_FLUID_INERTIA (kg): the top half-cells' wave inertia load per unit du/dt
+F_SETDOWN_STIFFNESS = 28  # rho g A_wp / n (N/m): tension rise per metre of set-down
+F_TENSION_LIMIT = 29  # m dz^2 / dt^2 (N): the largest tension for which the time step is stable
+F_LAPLACIAN_PER_TENSION = 30  # dt / (2 m dz^2): F_HALF_LAPLACIAN per newton of tension
+N_ROW_FLOAT = 31
 
 # row_int columns
 I_MODEL = 0
@@ -51,13 +60,25 @@ I_NODES = 1  # N segments; points 0..N, point N is the platform
 I_ELEMENTS = 2
 I_STEPS_PER_SAMPLE = 3
 I_WAVE_TABLE = 4  # 1: the wave comes from the wave table (random sea), 0: analytic regular wave
-N_ROW_INT = 5
+I_LOADING = 5  # LOAD_NONE, LOAD_CURRENT or LOAD_WAVES (tether.loading)
+I_TENSION_MODEL = 6  # TENSION_CONSTANT or TENSION_SETDOWN
+I_FIRST_WAVE_NODE = 7  # first tether point with wave kinematics (points up to N); N + 1: none
+I_NODE_SERIES = 8  # wave-table series of that point's velocity (random seas); then acceleration, jerk, next point
+N_ROW_INT = 9
+
+LOAD_NONE, LOAD_CURRENT, LOAD_WAVES = 0, 1, 2
+LOADING_CODES = {"none": LOAD_NONE, "current": LOAD_CURRENT, "current+waves": LOAD_WAVES}
+TENSION_CONSTANT, TENSION_SETDOWN = 0, 1
+TENSION_CODES = {"constant": TENSION_CONSTANT, "setdown": TENSION_SETDOWN}
 
 # wave table series (random seas): wave[row, W_*, grid point - wave_origin[row]], sampled every
 # F_WAVE_GRID_STEP; each quantity is followed by its time derivative for cubic Hermite interpolation.
 W_INERTIA = 0  # inertia force sum rho Cm V du/dt (N)
 W_INERTIA_RATE = 1
 W_FIRST_ELEMENT = 2  # element e: velocity at 2 + 2 e, acceleration at 3 + 2 e
+# After the hull's series, with tether.loading "current+waves": per tether point from
+# I_FIRST_WAVE_NODE up, its wave velocity, acceleration and jerk (I_NODE_SERIES + 3 (j - first)).
+NODE_SERIES = 3
 
 # elements columns
 E_DRAG = 0  # rho Cd A / 2
@@ -79,7 +100,8 @@ O_TOP_SLOPE = 1
 O_HYDRODYNAMIC_FORCE = 2
 O_ENERGY = 3
 O_SURGE_VELOCITY = 4
-N_OUTPUT = 5
+O_TENSION = 5  # tension of each tether (N): constant, or with the set-down
+N_OUTPUT = 6
 
 # A row that has not diverged keeps |slope| below this: a tether slope of 1e3 is far past anything physical.
 SLOPE_DIVERGENCE_LIMIT = 1.0e3

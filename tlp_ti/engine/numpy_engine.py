@@ -57,6 +57,12 @@ def _morison(f, elements, t, surge, velocity, waves=None):
 
 def run_numpy(packed, progress=None):
     start_time = time.perf_counter()
+    if packed.loaded or packed.setdown:
+        raise ParameterError(
+            "engine",
+            "numpy",
+            "used only with tether.loading 'none' and tether.tension_model 'constant' (the paper's model); use engine 'taichi'",
+        )
     f = packed.row_float.astype(np.float64)
     ints = packed.row_int
     nodes_all = np.unique(ints[:, layout.I_NODES])
@@ -219,6 +225,7 @@ def run_numpy(packed, progress=None):
                         (layout.O_HYDRODYNAMIC_FORCE, hydrodynamic),
                         (layout.O_ENERGY, energy),
                         (layout.O_SURGE_VELOCITY, mid_velocity),
+                        (layout.O_TENSION, tension),
                     ):
                         samples[:, sample, column] = np.where(good, values, np.nan)
                 velocity_previous = velocity_half

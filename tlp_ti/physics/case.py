@@ -110,6 +110,18 @@ class Case:
             raise ParameterError(
                 "sea.water_depth", self.sea.water_depth, f"> the platform's keel depth {self.platform.keel_depth:g} m"
             )
+        if self.tether.loaded:
+            anchor = self.platform.keel_depth + self.tether.length
+            if not self.sea.water_depth >= anchor * (1 - 1e-9):
+                raise ParameterError(
+                    "sea.water_depth",
+                    self.sea.water_depth,
+                    f">= the anchor's depth {anchor:g} m (keel depth + tether length) when tether.loading is {self.tether.loading!r}, or inf",
+                )
+        if self.tether.tension_model == "setdown" and not self.platform.waterplane_area > 0:
+            raise ParameterError(
+                "tether.tension_model", "setdown", "'constant' for a platform without columns through the surface (no waterplane area)"
+            )
         limit = self.stability_limit
         if self.solver.time_step is not None and self.solver.time_step > limit:
             raise StabilityError(

@@ -81,6 +81,12 @@ class Platform:
         return sum(e.volume for e in self.elements)
 
     @property
+    def waterplane_area(self) -> float:
+        """Area cut by the still-water plane (m^2): the elements that reach the surface, taken as
+        vertical prisms (volume / height), as the preset's column slices are."""
+        return sum(e.volume / e.height for e in self.elements if e.height > 0 and abs(e.depth - 0.5 * e.height) <= 1e-9 * e.height)
+
+    @property
     def keel_depth(self) -> float:
         return max(e.bottom_depth for e in self.elements)
 

@@ -11,7 +11,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..errors import check_integer, check_number
+from ..errors import check_choice, check_integer, check_number
+
+LOADINGS = ("none", "current", "current+waves")
+TENSION_MODELS = ("constant", "setdown")
 
 
 @dataclass(frozen=True)
@@ -23,6 +26,9 @@ class Tether:
     tension: float = 1.0e7
     added_mass_coefficient: float = 0.5
     drag_coefficient: float = 1.25
+    loading: str = "none"
+    tension_model: str = "constant"
+    wave_cutoff: float = 1.0e-3
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -37,6 +43,18 @@ class Tether:
             check_number("tether.added_mass_coefficient", self.added_mass_coefficient, ge=0),
         )
         set_(self, "drag_coefficient", check_number("tether.drag_coefficient", self.drag_coefficient, ge=0))
+        check_choice("tether.loading", self.loading, LOADINGS)
+        check_choice("tether.tension_model", self.tension_model, TENSION_MODELS)
+        set_(self, "wave_cutoff", check_number("tether.wave_cutoff", self.wave_cutoff, ge=1e-12, lt=1))
+
+    @property
+    def loaded(self) -> bool:
+        """Whether the current (and perhaps the waves) load the tether."""
+        return self.loading != "none"
+
+    @property
+    def wave_loaded(self) -> bool:
+        return self.loading == "current+waves"
 
     def added_mass_per_length(self, water_density: float) -> float:
         return self.added_mass_coefficient * water_density * math.pi * self.diameter**2 / 4.0
@@ -44,6 +62,10 @@ class Tether:
     def total_mass_per_length(self, water_density: float) -> float:
         """Structural plus added mass per metre, the inertia in the string equation."""
         return self.mass_per_length + self.added_mass_per_length(water_density)
+
+    def fluid_inertia_per_length(self, water_density: float) -> float:
+        """``(1 + Ca) rho pi D^2 / 4``: the wave's inertia load per unit du/dt (kg/m)."""
+        return (1.0 + self.added_mass_coefficient) * water_density * math.pi * self.diameter**2 / 4.0
 
     def drag_constant(self, water_density: float) -> float:
         """``c`` in ``c |y_t| y_t`` (kg/m^2)."""

@@ -1,0 +1,55 @@
+"""The paper's model (every option at its default) against outputs stored before the tether-load
+and set-down options existed: bit for bit, every float variable of a history run (three models,
+a regular wave and a random sea, a snapshot) and of a statistics run with fatigue counting.
+
+tests/data/paper_model_outputs.npz was written by running ``_outputs`` below with the engine of
+commit 9e801bc; any later change that moves one bit of the default path fails here."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import tlp_ti
+
+DATA = Path(__file__).parent / "data" / "paper_model_outputs.npz"
+
+
+def _outputs() -> dict:
+    base = tlp_ti.paper_case(**{"solver.nodes": 30})
+    cases = [
+        base,
+        base.with_values({"sea.spectrum": "jonswap", "sea.significant_height": 8.0, "sea.peak_period": 12.0, "tether.length": 900.0}),
+    ]
+    out = {}
+    ds = tlp_ti.simulate(cases, duration=60.0, models=("curved", "straight", "prescribed"), history_interval=0.5, snapshot_times=[30.0])
+    for name in ds.data_vars:
+        if ds[name].dtype.kind == "f" and "element" not in ds[name].dims:
+            out["history_" + name] = ds[name].values
+    ds = tlp_ti.simulate(cases, duration=120.0, history=False, fatigue=True, spectral_interval=2.0)
+    for name in ds.data_vars:
+        if ds[name].dtype.kind == "f" and "element" not in ds[name].dims:
+            out["statistics_" + name] = ds[name].values
+    return out
+
+
+@pytest.fixture(scope="module")
+def outputs(taichi_cpu):
+    return _outputs()
+
+
+def test_every_stored_variable_is_reproduced_bit_for_bit(outputs):
+    stored = np.load(DATA)
+    assert len(stored.files) >= 40
+    missing = [name for name in stored.files if name not in outputs]
+    assert not missing
+    differing = [name for name in stored.files if not np.array_equal(stored[name], outputs[name], equal_nan=True)]
+    assert not differing, differing
+
+
+def test_explicit_defaults_are_the_defaults(outputs, taichi_cpu):
+    case = tlp_ti.paper_case(**{"tether.loading": "none", "tether.tension_model": "constant", "current.shape": "linear"})
+    ds = tlp_ti.simulate([case], duration=20.0, history_interval=0.5)
+    reference = tlp_ti.simulate([tlp_ti.paper_case()], duration=20.0, history_interval=0.5)
+    for name in reference.data_vars:
+        assert np.array_equal(ds[name].values, reference[name].values, equal_nan=True), name
