@@ -260,29 +260,38 @@ def exceedance_contributions(analysis, path, return_period: float | None = None)
     from matplotlib.colors import LogNorm
 
     return_period = float(analysis.return_period.values[-1]) if return_period is None else return_period
-    hs = np.unique(analysis.bin_significant_height.values)
-    tz = np.unique(analysis.bin_zero_crossing_period.values)
+    models = list(analysis.model.values)
+    figure, axes = plt.subplots(1, len(models), figsize=(5.2 * len(models), 4.4), squeeze=False)
+    for axis, model in zip(axes[0], models):
+        share = analysis.exceedance_contribution.sel(model=model, return_period=return_period).values
+        mesh = _bin_map(axis, analysis, share, LogNorm(vmin=1e-4, vmax=1.0))
+        axis.set_title(f"{model}: share of the {return_period:g}-year exceedance", fontsize=9)
+        figure.colorbar(mesh, ax=axis, label="share of the exceedance")
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def _bin_map(axis, analysis, values, norm, cmap="magma_r"):
+    """``values`` per sea-state bin (only those > 0 coloured) on the Hs x Tz grid of the bins'
+    centres ``analysis.bin_significant_height`` and ``bin_zero_crossing_period``."""
+    centres_hs, centres_tz = analysis.bin_significant_height.values, analysis.bin_zero_crossing_period.values
+    placed = np.isfinite(centres_hs) & np.isfinite(centres_tz)  # bins without cases have no centre
+    centres_hs, centres_tz, values = centres_hs[placed], centres_tz[placed], np.asarray(values)[placed]
+    hs, tz = np.unique(centres_hs), np.unique(centres_tz)
 
     def edges(centres):
         step = np.min(np.diff(centres)) if centres.size > 1 else 1.0
         return np.append(centres - step / 2, centres[-1] + step / 2)
 
-    models = list(analysis.model.values)
-    figure, axes = plt.subplots(1, len(models), figsize=(5.2 * len(models), 4.4), squeeze=False)
-    for axis, model in zip(axes[0], models):
-        grid = np.full((hs.size, tz.size), np.nan)
-        share = analysis.exceedance_contribution.sel(model=model, return_period=return_period).values
-        rows = np.searchsorted(hs, analysis.bin_significant_height.values)
-        columns = np.searchsorted(tz, analysis.bin_zero_crossing_period.values)
-        grid[rows, columns] = np.where(share > 0, share, np.nan)
-        mesh = axis.pcolormesh(edges(tz), edges(hs), grid, norm=LogNorm(vmin=1e-4, vmax=1.0), cmap="magma_r", shading="flat")
-        axis.set_xlabel("zero-up-crossing period Tz (s)")
-        axis.set_ylabel("significant wave height Hs (m)")
-        axis.set_title(f"{model}: share of the {return_period:g}-year exceedance", fontsize=9)
-        axis.grid(alpha=0.3)
-        figure.colorbar(mesh, ax=axis, label="share of the exceedance")
-    figure.tight_layout()
-    return _save(figure, path)
+    grid = np.full((hs.size, tz.size), np.nan)
+    rows, columns = np.searchsorted(hs, centres_hs), np.searchsorted(tz, centres_tz)
+    with np.errstate(invalid="ignore"):
+        grid[rows, columns] = np.where(values > 0, values, np.nan)
+    mesh = axis.pcolormesh(edges(tz), edges(hs), grid, norm=norm, cmap=cmap, shading="flat")
+    axis.set_xlabel("zero-up-crossing period Tz (s)")
+    axis.set_ylabel("significant wave height Hs (m)")
+    axis.grid(alpha=0.3)
+    return mesh
 
 
 def contour_versus_long_term(summary, path) -> Path:
@@ -306,5 +315,108 @@ def contour_versus_long_term(summary, path) -> Path:
     axis.set_ylabel("N-year connection load (MN, all tethers)")
     axis.legend(fontsize=8)
     axis.grid(alpha=0.3, axis="y")
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+# The two quantities of the connection's fatigue: their range axis label and the factor from the
+# counted unit (rad, N) to the one shown.
+FATIGUE_QUANTITIES = {
+    "rotation": ("rotation range (rad)", 1.0),
+    "horizontal_load": ("horizontal force range per tether (kN)", 1e-3),
+}
+_EXPONENT_STYLES = ("-", "--", ":", "-.")
+
+
+def fatigue_bin_damage(analysis, path, title: str = "") -> Path:
+    """Each sea-state bin's annual fatigue damage over Hs x Tz, one row per quantity and one
+    column per model, the annual damage and the life in each panel's title (``analysis``: one
+    population, ``bin_damage`` along (quantity, model, bin) with the bins' centres, ``damage``
+    and ``life`` along (quantity, model))."""
+    plt = _pyplot()
+    from matplotlib.colors import LogNorm
+
+    quantities, models = list(analysis.quantity.values), list(analysis.model.values)
+    damage = analysis.bin_damage.values
+    positive = damage[np.isfinite(damage) & (damage > 0)]
+    top = float(positive.max()) if positive.size else 1.0
+    norm = LogNorm(vmin=max(float(positive.min()) if positive.size else top * 1e-6, top * 1e-6), vmax=top)
+    figure, axes = plt.subplots(len(quantities), len(models), figsize=(5.2 * len(models), 4.2 * len(quantities)), squeeze=False)
+    for row, quantity in zip(axes, quantities):
+        for axis, model in zip(row, models):
+            one = analysis.sel(quantity=quantity, model=model)
+            mesh = _bin_map(axis, analysis, one.bin_damage.values, norm, cmap="viridis")
+            axis.set_title(
+                f"{model}, {str(quantity).replace('_', ' ')}: {float(one.damage):.3g} per year, life {float(one.life):.3g} years", fontsize=9
+            )
+            figure.colorbar(mesh, ax=axis, label="damage per year from the bin")
+    if title:
+        figure.suptitle(title, fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def cycle_exceedance(analyses: dict, path, per: str) -> Path:
+    """Number of rainflow cycles per ``per`` (a year, a case) whose range exceeds a range, curved
+    against straight, for the rotation and the horizontal force; one row per entry of
+    ``analyses`` (label -> Dataset with ``<quantity>_exceedance`` along (model, range bin) and the
+    bins' lower bounds ``<quantity>_range_low``)."""
+    plt = _pyplot()
+    figure, axes = plt.subplots(len(analyses), 2, figsize=(10.5, 3.9 * len(analyses) + 0.6), squeeze=False)
+    for row, (label, analysis) in zip(axes, analyses.items()):
+        for axis, (quantity, (axis_label, factor)) in zip(row, FATIGUE_QUANTITIES.items()):
+            low = analysis[f"{quantity}_range_low"].values * factor
+            for model in analysis.model.values:
+                count = analysis[f"{quantity}_exceedance"].sel(model=model).values
+                shown = (low > 0) & np.isfinite(count) & (count > 0)
+                axis.loglog(low[shown], count[shown], drawstyle="steps-post", color=_model_colour(str(model)), label=str(model))
+            axis.set_xlabel(axis_label)
+            axis.set_ylabel(f"cycles per {per} exceeding the range")
+            axis.set_title(label, fontsize=9)
+            axis.grid(alpha=0.3, which="both")
+            axis.legend(fontsize=8)
+    figure.tight_layout()
+    return _save(figure, path)
+
+
+def fatigue_against_length(summary, path, lines: dict, per: str) -> Path:
+    """Damage-equivalent ranges of the rotation and the horizontal force against the tether
+    length, curved and straight with their bootstrap bands, one line style per Woehler exponent;
+    with ``life_ratio`` in ``summary``, the life straight / curved below. ``summary``: along
+    ``population`` (coordinate ``tether_length``); ``lines``: label -> the populations of one line."""
+    plt = _pyplot()
+    ratio = "life_ratio" in summary and bool(np.isfinite(summary.life_ratio.values).any())
+    figure, axes = plt.subplots(2 if ratio else 1, 2, figsize=(11, 8.2 if ratio else 4.4), squeeze=False)
+    reference = float(summary.attrs.get("reference_cycles", np.nan))
+    for column, (quantity, (axis_label, factor)) in enumerate(FATIGUE_QUANTITIES.items()):
+        axis = axes[0][column]
+        for label, members in lines.items():
+            members = np.asarray(members)[np.argsort(summary.tether_length.values[members])]
+            length = summary.tether_length.values[members]
+            for model in summary.model.values:
+                colour = _model_colour(str(model))
+                for style, m in zip(_EXPONENT_STYLES * 4, summary.wohler_exponent.values):
+                    one = summary.sel(quantity=quantity, model=model, wohler_exponent=m).isel(population=members)
+                    name = f"{model}, m = {m:g}" + (f", {label}" if label else "")
+                    axis.semilogy(length, one.equivalent_range.values * factor, marker="o", ms=4, ls=style, color=colour, label=name)
+                    axis.fill_between(length, one.equivalent_range_low.values * factor, one.equivalent_range_high.values * factor, color=colour, alpha=0.12, lw=0)
+        axis.set_xlabel("tether length L (m)")
+        axis.set_ylabel(f"damage-equivalent\n{axis_label}")
+        axis.set_title(f"{quantity.replace('_', ' ')}: at {reference:.3g} cycles per {per}", fontsize=9)
+        axis.grid(alpha=0.3, which="both")
+        axis.legend(fontsize=7)
+        if ratio:
+            axis = axes[1][column]
+            for label, members in lines.items():
+                members = np.asarray(members)[np.argsort(summary.tether_length.values[members])]
+                one = summary.sel(quantity=quantity).isel(population=members)
+                _band(axis, one.tether_length.values, one.life_ratio.values, one.life_ratio_low.values, one.life_ratio_high.values, "tab:green", label or "life straight / curved")
+            axis.set_yscale("log")
+            axis.axhline(1.0, color="0.5", lw=0.8, ls="--")
+            axis.set_xlabel("tether length L (m)")
+            axis.set_ylabel("fatigue life straight / curved")
+            axis.set_title(f"{quantity.replace('_', ' ')}: life ratio over the site's sea states", fontsize=9)
+            axis.grid(alpha=0.3, which="both")
+            axis.legend(fontsize=7)
     figure.tight_layout()
     return _save(figure, path)

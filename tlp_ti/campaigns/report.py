@@ -8,6 +8,11 @@ is the mean over all cases with that value, whatever the other parameters and th
 with a bootstrap interval (:func:`tlp_ti.statistics.bootstrap_mean`); the extreme restoring
 force is one Gumbel law per model fitted to every case (:func:`tlp_ti.statistics.gumbel_extremes`).
 Cases whose ``status`` is not 0 (diverged) are left out of all of them.
+
+Results with rainflow counts (a ``[fatigue]`` section) add the connection's fatigue per
+population (:func:`fatigue_summary`): cycle-range exceedance curves, damage-equivalent ranges
+against the tether length where it is swept, a site campaign's damage per sea-state bin and the
+life ratio straight / curved, and a table.
 """
 
 from __future__ import annotations
@@ -412,10 +417,15 @@ def extreme_loads_figure(results: xr.Dataset, path, capacity=None, fit: xr.Datas
 
 
 def _interval_cell(summary: xr.Dataset, name: str, g: int) -> str:
-    mean = float(summary[name].values[g])
+    return _bounded(summary.isel(group=g), name)
+
+
+def _bounded(ds: xr.Dataset, name: str) -> str:
+    """A scalar ``name`` of ``ds`` with its ``_low``/``_high`` interval."""
+    mean = float(ds[name])
     if not math.isfinite(mean):
         return "n/a"
-    low, high = float(summary[f"{name}_low"].values[g]), float(summary[f"{name}_high"].values[g])
+    low, high = float(ds[f"{name}_low"]), float(ds[f"{name}_high"])
     if not (math.isfinite(low) and math.isfinite(high)):
         return f"{_number(mean)} (single case)"
     return f"{_number(mean)} [{_number(low)}, {_number(high)}]"
@@ -488,9 +498,12 @@ def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, con
     capacity in the units of ``restoring_force_max`` (N), drawn in the extreme-load figure and
     turned into an exceedance probability per model. ``confidence``: of the bootstrap intervals.
 
-    Returns the written paths by name: ``fig_<key>``, ``fig_extreme_loads`` and ``report``.
+    Returns the written paths by name: ``fig_<key>``, ``fig_extreme_loads`` and ``report``; with
+    cycle counts in ``results`` also ``fig_fatigue_exceedance``, ``fig_fatigue_length`` (when
+    ``tether_length`` takes 2 or more values across the populations) and, for a site campaign
+    whose [fatigue] section names an S-N curve, ``fig_fatigue_bins_<population>``.
     Raises ValueError if variables the report needs are missing (all of them named) or a swept
-    key is not a coordinate along ``case``.
+    key is not a coordinate along ``case``; ParameterError for incomplete cycle counts.
     """
     _check_results(results)
     if not 0.0 < confidence < 1.0:
@@ -555,8 +568,20 @@ def make_report(results: xr.Dataset, folder, swept_keys=None, capacity=None, con
         f"![extreme loads]({paths['fig_extreme_loads'].name})",
         "",
     ]
+    lines += _add_fatigue(results, folder, paths, swept_keys=keys)
     paths["report"] = _write_report(folder, lines)
     return paths
+
+
+def _add_fatigue(results: xr.Dataset, folder: Path, paths: dict, swept_keys=None) -> list[str]:
+    """The fatigue figures (added to ``paths``) and markdown lines where ``results`` carry cycle
+    counts; nothing otherwise."""
+    summary = fatigue_summary(results, swept_keys=swept_keys)
+    if summary is None:
+        return []
+    written, lines = _fatigue_report(results, folder, summary)
+    paths.update(written)
+    return lines
 
 
 # ------------------------------------------------------------------------------------------------
@@ -652,8 +677,262 @@ def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str,
         "fits, the exceedance curves, the contributions and the contour method's fractile loads.",
         "",
     ]
+    lines += _add_fatigue(results, folder, paths)
     paths["report"] = _write_report(folder, lines)
     return paths
+
+
+# ------------------------------------------------------------------------------------------------
+# fatigue
+
+# What a campaign with [fatigue] counts: the report's fatigue part needs all of them.
+FATIGUE_VARIABLES = (
+    "top_slope_cycles",
+    "tether_force_cycles",
+    "top_slope_range_sum",
+    "tether_force_range_sum",
+    "top_slope_range_bounds",
+    "tether_force_range_bounds",
+    "top_slope_equivalent_range",
+    "tether_force_equivalent_range",
+)
+# Each fatigue quantity: its counted name and the [fatigue] stress factor that turns its ranges into stress.
+FATIGUE_COUNTED = {"rotation": ("top_slope", "stress_per_radian"), "horizontal_load": ("tether_force", "stress_per_newton")}
+FATIGUE_CONFIDENCE = 0.9
+FATIGUE_BOOTSTRAP = 200
+# Populations drawn in the cycle-exceedance figure, one row each; the table lists them all.
+EXCEEDANCE_POPULATIONS = 6
+
+
+def has_fatigue(results: xr.Dataset) -> bool:
+    """Whether ``results`` carry rainflow counts (a campaign with a ``[fatigue]`` section)."""
+    return "top_slope_cycles" in results.variables
+
+
+def _check_fatigue(results: xr.Dataset) -> None:
+    from ..errors import ParameterError
+
+    missing = [name for name in FATIGUE_VARIABLES if name not in results.variables]
+    if missing:
+        raise ParameterError("results", f"cycle counts without {', '.join(missing)}", "a campaign's results with every fatigue variable")
+    for counted in ("top_slope", "tether_force"):
+        dims = results[f"{counted}_cycles"].dims
+        if dims != ("case", "model", f"{counted}_range"):
+            raise ParameterError(f"results.{counted}_cycles", dims, f"dims ('case', 'model', '{counted}_range')")
+    if "wohler_exponent" not in results.coords or results.sizes.get("wohler_exponent", 0) == 0:
+        raise ParameterError("results.wohler_exponent", None, "the Woehler exponents of the equivalent ranges")
+    if "tether_tension" not in results.coords:
+        raise ParameterError("results.tether_tension", None, "a coordinate along case (the tension the force ranges follow)")
+    for name in ("cycle_counting_duration", "cycle_reference_cycles"):
+        value = float(results.attrs.get(name, np.nan))
+        if not value > 0:
+            raise ParameterError(f"results.attrs['{name}']", value, "> 0 (written by simulate(..., fatigue=True))")
+
+
+def _fatigue_curve(results: xr.Dataset):
+    """The S-N curve of the campaign's [fatigue] section from the results' ``sn_*`` attributes,
+    or None where the section named none."""
+    from ..errors import ParameterError
+    from ..reliability.fatigue import SNCurve
+
+    attrs = results.attrs
+    if "sn_log10_a" not in attrs:
+        return None
+    for name in ("sn_m",) + (("sn_log10_a2",) if "sn_m2" in attrs else ()):
+        if name not in attrs:
+            raise ParameterError(f"results.attrs['{name}']", None, "given with sn_log10_a (the S-N curve the campaign ran with)")
+    second = {"m2": float(attrs["sn_m2"]), "log10_a2": float(attrs["sn_log10_a2"])} if "sn_m2" in attrs else {}
+    return SNCurve(float(attrs["sn_log10_a"]), float(attrs["sn_m"]), **second, name=str(attrs.get("sn_curve", "user")), source=str(attrs.get("sn_curve_source", "")))
+
+
+def _population_fatigue(results: xr.Dataset, bins, curve, factors: dict, per_year: bool, confidence: float, seed: int) -> xr.Dataset:
+    """Fatigue of one population over ``bins`` (its cases carry ``bin``): Miner's sum and life,
+    damage-equivalent ranges and cycle exceedance, each per year over the bins' probabilities
+    (``per_year``) or per case (the mean over the seeds of one bin of probability 1)."""
+    from ..reliability.fatigue import SECONDS_PER_YEAR, SNCurve
+    from ..reliability.fatigue_long_term import long_term_fatigue
+
+    duration = float(results.attrs["cycle_counting_duration"])
+    reference = float(results.attrs["cycle_reference_cycles"])
+    scale = 1.0 if per_year else duration / SECONDS_PER_YEAR
+    quantities, models = list(FATIGUE_COUNTED), [str(m) for m in results["model"].values]
+    exponents = results["wohler_exponent"].values.astype(float)
+    coords = {"quantity": quantities, "model": models, "wohler_exponent": exponents}
+    # A unit curve N = S^-m at 1 MPa per rad and per N gives the Miner sum N_ref S_eq^m: the
+    # damage-equivalent range over the same weighting, with the same bootstrap over the seeds.
+    shape = (len(quantities), len(models), exponents.size)
+    data = {name: np.full(shape, np.nan) for name in ("equivalent_range", "equivalent_range_low", "equivalent_range_high")}
+    for j, m in enumerate(exponents):
+        unit = long_term_fatigue(results, bins, SNCurve(0.0, m, name="unit"), 1.0, 1.0, FATIGUE_BOOTSTRAP, confidence, seed)
+        unit = unit.sel(quantity=quantities, model=models)
+        for suffix in ("", "_low", "_high"):
+            data[f"equivalent_range{suffix}"][..., j] = (unit[f"annual_fatigue_damage{suffix}"].values * scale / reference) ** (1.0 / m)
+    out = xr.Dataset({name: (("quantity", "model", "wohler_exponent"), values) for name, values in data.items()}, coords=coords)
+    out.coords["bin"] = ("bin", np.arange(bins.n_bins))
+    out.coords["bin_significant_height"] = ("bin", np.asarray(bins.significant_height, dtype=float))
+    out.coords["bin_zero_crossing_period"] = ("bin", np.asarray(bins.zero_crossing_period, dtype=float))
+    for name in ("damage", "damage_low", "damage_high", "life", "life_low", "life_high"):
+        out[name] = (("quantity", "model"), np.full(shape[:2], np.nan))
+    for name in ("life_ratio", "life_ratio_low", "life_ratio_high"):
+        out[name] = ("quantity", np.full(len(quantities), np.nan))
+    out["bin_damage"] = (("quantity", "model", "bin"), np.full(shape[:2] + (bins.n_bins,), np.nan))
+    if curve is not None and any(value > 0 for value in factors.values()):
+        damage = long_term_fatigue(results, bins, curve, factors["stress_per_radian"], factors["stress_per_newton"], FATIGUE_BOOTSTRAP, confidence, seed)
+        at = {"quantity": list(damage.quantity.values), "model": models}
+        for suffix in ("", "_low", "_high"):
+            out[f"damage{suffix}"].loc[at] = damage[f"annual_fatigue_damage{suffix}"].sel(model=models).values * scale
+            out[f"life{suffix}"].loc[at] = damage[f"fatigue_life{suffix}"].sel(model=models).values
+            if "straight_over_curved_fatigue_life" in damage:
+                out[f"life_ratio{suffix}"].loc[{"quantity": at["quantity"]}] = damage[f"straight_over_curved_fatigue_life{suffix}"].values
+        # each bin's damage per year, p_b x its rate: the bins' damages sum to the annual damage
+        out["bin_damage"].loc[at] = (damage.fatigue_damage_contribution * damage.annual_fatigue_damage).sel(model=models).values
+    # Cycles exceeding each range bin's lower bound: the bins' cycles weighted like the damage,
+    # p_b / (the bin's finite seeds) per case, per year (or per case).
+    case_bins = results["bin"].values
+    finite = np.isfinite(results["top_slope_cycles"].transpose("case", "model", ...).values).all(axis=-1)
+    seeds = np.zeros((bins.n_bins, len(models)))
+    np.add.at(seeds, case_bins, finite)
+    weight = np.where(finite, np.asarray(bins.probability, dtype=float)[case_bins, None] / np.maximum(seeds[case_bins], 1.0), 0.0)
+    weight *= SECONDS_PER_YEAR / duration * scale
+    for quantity, (counted, _) in FATIGUE_COUNTED.items():
+        cycles = np.nan_to_num(results[f"{counted}_cycles"].transpose("case", "model", ...).values)
+        per_bin = np.einsum("cm,cmr->mr", weight, cycles)
+        out[f"{quantity}_exceedance"] = (("model", f"{counted}_range"), np.cumsum(per_bin[:, ::-1], axis=1)[:, ::-1])
+        out.coords[f"{quantity}_range_low"] = (f"{counted}_range", results[f"{counted}_range_bounds"].values[:, 0])
+    return out
+
+
+def fatigue_summary(results: xr.Dataset, swept_keys=None, confidence: float = FATIGUE_CONFIDENCE, seed: int = 0) -> xr.Dataset | None:
+    """The connection's fatigue per population (see :func:`populations`), quantity (``rotation``,
+    ``horizontal_load``) and model, or None where ``results`` carry no cycle counts.
+
+    A site campaign's population is weighted by its long-term bins' probabilities
+    (:func:`tlp_ti.reliability.fatigue_long_term.long_term_fatigue`): ``damage`` is the annual
+    Miner's sum, ``bin_damage`` each bin's part of it, the exceedance counts are cycles per year.
+    Any other campaign's population pools its cases as seeds of one sea: ``damage`` is the mean
+    Miner's sum per case, the counts are per case. Both: ``life`` in years, ``life_ratio``
+    straight / curved, ``equivalent_range`` (rad for the rotation, N for the force per tether)
+    per Woehler exponent at the attribute ``reference_cycles`` per year (per case), all with
+    ``confidence`` bootstrap intervals over the seeds; diverged cases left out. Damage needs the
+    S-N curve of the ``[fatigue]`` section (NaN without one, or where a quantity's factor is 0).
+    """
+    from ..reliability.long_term import SeaStateBins, bins_from_results
+
+    if not has_fatigue(results):
+        return None
+    _check_fatigue(results)
+    curve = _fatigue_curve(results)
+    factors = {factor: float(results.attrs.get(factor, 0.0)) for _, factor in FATIGUE_COUNTED.values()}
+    site = "site_method" in results.coords
+    valid = results["status"].values == 0 if "status" in results else np.ones(results.sizes["case"], dtype=bool)
+    masked = results.copy()
+    for name in FATIGUE_VARIABLES:
+        if "case" in results[name].dims:
+            masked[name] = results[name].where(xr.DataArray(valid, dims="case"))
+    if site:
+        masked = masked.isel(case=np.flatnonzero(masked["site_method"].values == "long-term"))
+        if masked.sizes["case"] == 0:
+            return None
+        index, groups = populations(masked)
+    else:
+        index, groups = populations(masked, swept_keys)
+    parts = []
+    for p in range(groups.sizes["population"]):
+        members = masked.isel(case=np.flatnonzero(index == p))
+        if "tether_length" in members.coords and np.unique(members["tether_length"].values).size > 1:
+            # a sampled (uncertain) length: its cases pool like those of any sampled parameter
+            members = members.drop_vars("tether_length")
+        if site:
+            bins = bins_from_results(members)
+        else:
+            heights = [float(members[name].values[0]) if name in members.coords else np.nan for name in ("sea_significant_height", "sea_zero_crossing_period")]
+            bins = SeaStateBins(np.array(heights[:1]), np.array(heights[1:]), np.ones(1), np.array([]), np.array([]), float(results.attrs["cycle_counting_duration"]) / 3600.0)
+            members = members.assign_coords(bin=("case", np.zeros(members.sizes["case"], dtype=np.int64)))
+        one = _population_fatigue(members, bins, curve, factors, site, confidence, seed)
+        one["valid_cases"] = ("model", np.isfinite(members["top_slope_cycles"].values).all(axis=-1).sum(axis=0))
+        parts.append(one.expand_dims(population=[p]))
+    summary = xr.concat(parts, dim="population", join="outer", coords="different", compat="equals", combine_attrs="override").assign_coords(groups.coords)
+    summary.attrs.update(
+        per="year" if site else "case",
+        reference_cycles=float(results.attrs["cycle_reference_cycles"]),
+        cycle_counting_duration=float(results.attrs["cycle_counting_duration"]),
+        confidence=float(confidence),
+        sn_curve=curve.name if curve is not None else "",
+        **factors,
+    )
+    return summary
+
+
+def _fatigue_report(results: xr.Dataset, folder: Path, summary: xr.Dataset) -> tuple[dict[str, Path], list[str]]:
+    """The fatigue figures and the markdown section of ``summary`` (:func:`fatigue_summary`)."""
+    from ..plots import FATIGUE_QUANTITIES, cycle_exceedance, fatigue_against_length, fatigue_bin_damage
+
+    per = summary.attrs["per"]
+    n = summary.sizes["population"]
+    labels = [_population_label(summary, p) for p in range(n)]
+    paths: dict[str, Path] = {}
+    has_damage = bool(np.isfinite(summary.damage.values).any())
+    if per == "year" and has_damage:
+        for p in range(min(n, FIGURE_POPULATIONS)):
+            paths[f"fig_fatigue_bins_{p}"] = fatigue_bin_damage(
+                summary.isel(population=p), folder / f"fig_fatigue_bins_{p}.png", f"Fatigue damage per sea-state bin, {labels[p]}"
+            )
+    shown = {labels[p]: summary.isel(population=p) for p in range(min(n, EXCEEDANCE_POPULATIONS))}
+    paths["fig_fatigue_exceedance"] = cycle_exceedance(shown, folder / "fig_fatigue_exceedance.png", per)
+    if "tether_length" in summary.coords and summary["tether_length"].dims == ("population",) and np.unique(summary.tether_length.values).size > 1:
+        others = [k for k in summary.coords if summary[k].dims == ("population",) and k not in ("population", "tether_length")]
+        lines: dict[str, list[int]] = {}
+        for p in range(n):
+            label = ", ".join(f"{k} = {_number(summary[k].values[p].item())}" for k in others)
+            lines.setdefault(label, []).append(p)
+        # the life ratio against the length where a site's weighting gives it a meaning
+        drawn = summary if per == "year" else summary.drop_vars(["life_ratio", "life_ratio_low", "life_ratio_high"])
+        paths["fig_fatigue_length"] = fatigue_against_length(drawn, folder / "fig_fatigue_length.png", lines, per)
+
+    confidence = float(summary.attrs["confidence"])
+    duration = float(summary.attrs["cycle_counting_duration"])
+    reference = float(summary.attrs["reference_cycles"])
+    curve = summary.attrs["sn_curve"]
+    if per == "year":
+        how = "per year over the site's sea states: each long-term bin weighted by its probability, the mean over its seeds"
+        damage_head = f"annual damage [{confidence:.0%} CI]"
+    else:
+        how = f"per case ({duration:g} s counted after the spin-up), the mean over the population's seeds"
+        damage_head = f"Miner's sum per case [{confidence:.0%} CI]"
+    text = [
+        "",
+        "## Fatigue of the top connection",
+        "",
+        f"Rainflow cycles of the top slope (rotation) and of the horizontal force per tether at every time step; {how}. "
+        + (
+            f"S-N curve {curve}; stress {summary.attrs['stress_per_radian']:g} MPa per rad of rotation and "
+            f"{summary.attrs['stress_per_newton']:g} MPa per N of force, each quantity on its own (a factor 0: no damage; `fatigue_damage` in the results "
+            "adds both into one stress). Life in years"
+            + ("" if per == "year" else " of the population's sea all year round")
+            if curve
+            else "No S-N curve in the [fatigue] section: no damage"
+        )
+        + f"; damage-equivalent ranges S_eq = (sum n S^m / N_ref)^(1/m), N_ref = {reference:.3g} cycles per {per}; "
+        f"{confidence:.0%} bootstrap intervals over the seeds; diverged cases left out.",
+        "",
+    ]
+    exponents = summary.wohler_exponent.values
+    head = ["population", "quantity", "model", "valid cases", damage_head, "life (years)"]
+    head += [f"S_eq, m = {m:g}" for m in exponents] + ["life straight / curved"]
+    text += ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
+    for p, label in enumerate(labels):
+        for quantity, (_, factor) in FATIGUE_QUANTITIES.items():
+            unit = "rad" if quantity == "rotation" else "kN"
+            one = summary.isel(population=p).sel(quantity=quantity)
+            ratio = _bounded(one, "life_ratio")
+            for model in summary.model.values:
+                row = one.sel(model=model)
+                cells = [label, quantity.replace("_", " "), str(model), str(int(row.valid_cases)), _bounded(row, "damage"), _bounded(row, "life")]
+                cells += [f"{_number(float(row.equivalent_range.sel(wohler_exponent=m)) * factor)} {unit}" for m in exponents]
+                cells.append(ratio)
+                text.append("| " + " | ".join(cells) + " |")
+    text += [""] + [f"![{key}]({path.name})" for key, path in paths.items()] + [""]
+    return paths, text
 
 
 def _write_report(folder: Path, lines: list[str]) -> Path:
