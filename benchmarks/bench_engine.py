@@ -4,7 +4,9 @@
 
 Runs the full coupled ``curved`` model (regular wave, current, Morison force on the platform,
 tether drag) for ``--cases`` cases that differ in wave height, wave period and tether drag
-coefficient. Node updates per second = interior tether nodes x time steps x cases / wall time
+coefficient. ``--loading`` / ``--tension-model`` switch on the tether loads and the set-down
+(with ``--deep-current``: 1.5 m/s at the surface falling linearly to 0.2 m/s at 1000 m, constant
+below); ``--sea jonswap`` runs a random sea (Hs 12 m, Tp 14 s) instead of the regular wave. Node updates per second = interior tether nodes x time steps x cases / wall time
 of the run (packing and the first, compiling launch are reported separately).
 """
 
@@ -19,21 +21,30 @@ import time
 import numpy as np
 
 
-def build_cases(count: int, nodes: int):
+DEEP_CURRENT = [[0.0, 1.5], [1000.0, 0.2]]
+
+
+def build_cases(count: int, nodes: int, loading: str = "none", tension_model: str = "constant", deep_current: bool = False, sea: str = "regular"):
     import tlp_ti
 
     rng = np.random.default_rng(20261213)
-    base = tlp_ti.paper_case(**{"solver.nodes": nodes})
-    return [
-        base.with_values(
-            {
-                "sea.wave_height": float(rng.uniform(15.0, 25.0)),
-                "sea.wave_period": float(rng.uniform(12.0, 16.0)),
-                "tether.drag_coefficient": float(rng.uniform(1.0, 1.5)),
-            }
-        )
-        for _ in range(count)
-    ]
+    options = {"solver.nodes": nodes, "tether.loading": loading, "tether.tension_model": tension_model}
+    if deep_current:
+        options["current.profile"] = DEEP_CURRENT
+    if sea != "regular":
+        options.update({"sea.spectrum": sea, "sea.significant_height": 12.0, "sea.peak_period": 14.0})
+    base = tlp_ti.paper_case(**options)
+    cases = []
+    for realization in range(count):
+        values = {
+            "sea.wave_height": float(rng.uniform(15.0, 25.0)),
+            "sea.wave_period": float(rng.uniform(12.0, 16.0)),
+            "tether.drag_coefficient": float(rng.uniform(1.0, 1.5)),
+        }
+        if sea != "regular":
+            values["sea.realization"] = realization
+        cases.append(base.with_values(values))
+    return cases
 
 
 def main(argv=None):
@@ -44,6 +55,10 @@ def main(argv=None):
     parser.add_argument("--duration", type=float, default=300.0)
     parser.add_argument("--history-interval", type=float, default=1.0)
     parser.add_argument("--arch", default="cpu")
+    parser.add_argument("--loading", choices=("none", "current", "current+waves"), default="none")
+    parser.add_argument("--tension-model", choices=("constant", "setdown"), default="constant")
+    parser.add_argument("--deep-current", action="store_true")
+    parser.add_argument("--sea", choices=("regular", "jonswap"), default="regular")
     args = parser.parse_args(argv)
 
     started = time.perf_counter()
@@ -51,7 +66,7 @@ def main(argv=None):
     from tlp_ti import engine
 
     first_call = None
-    cases = build_cases(args.cases, args.nodes)
+    cases = build_cases(args.cases, args.nodes, args.loading, args.tension_model, args.deep_current, args.sea)
     if args.engine == "taichi":
         tlp_ti.init(arch=args.arch)
         # The first launch compiles the kernels for fields of this batch's size (or loads them
@@ -75,6 +90,10 @@ def main(argv=None):
         json.dumps(
             {
                 "engine": args.engine,
+                "loading": args.loading,
+                "tension_model": args.tension_model,
+                "deep_current": args.deep_current,
+                "sea": args.sea,
                 "arch": raw.arch,
                 "cases": args.cases,
                 "nodes": args.nodes,

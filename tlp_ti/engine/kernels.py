@@ -444,15 +444,34 @@ def loaded_sweep(
         v[row, j] = 2.0 * mid_velocity - old_velocity
         if ti.static(diagnostics):
             kinetic += mid_velocity * mid_velocity
-    for j in range(split, nodes):
-        shift, acceleration = point_flow(row_int, node_current, node_wave, wave, row, j, point, h00, h10, h01, h11, cw, sw)
-        old_velocity = v[row, j]
-        rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + inertia_step * acceleration
-        relative = rhs - shift
-        mid_velocity = shift + 2.0 * relative / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(relative)))
-        v[row, j] = 2.0 * mid_velocity - old_velocity
-        if ti.static(diagnostics):
-            kinetic += mid_velocity * mid_velocity
+    # Points split .. N - 1 have waves (split >= I_FIRST_WAVE_NODE); one loop per kind of sea,
+    # without branches inside.
+    if row_int[row, I_WAVE_TABLE] != 0:
+        base = row_int[row, I_NODE_SERIES] - NODE_SERIES * row_int[row, I_FIRST_WAVE_NODE]
+        for j in range(split, nodes):
+            u = base + NODE_SERIES * j
+            shift = node_current[row, j] + (
+                h00 * wave[row, u, point] + h10 * wave[row, u + 1, point] + h01 * wave[row, u, point + 1] + h11 * wave[row, u + 1, point + 1]
+            )
+            acceleration = h00 * wave[row, u + 1, point] + h10 * wave[row, u + 2, point] + h01 * wave[row, u + 1, point + 1] + h11 * wave[row, u + 2, point + 1]
+            old_velocity = v[row, j]
+            rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + inertia_step * acceleration
+            relative = rhs - shift
+            mid_velocity = shift + 2.0 * relative / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(relative)))
+            v[row, j] = 2.0 * mid_velocity - old_velocity
+            if ti.static(diagnostics):
+                kinetic += mid_velocity * mid_velocity
+    else:
+        for j in range(split, nodes):
+            amplitude = node_wave[row, j]
+            shift = node_current[row, j] + amplitude * cw
+            old_velocity = v[row, j]
+            rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + inertia_step * (amplitude * sw)
+            relative = rhs - shift
+            mid_velocity = shift + 2.0 * relative / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(relative)))
+            v[row, j] = 2.0 * mid_velocity - old_velocity
+            if ti.static(diagnostics):
+                kinetic += mid_velocity * mid_velocity
     below_top = y[row, nodes - 1]
     for j in range(1, nodes):
         y[row, j] = y[row, j] + dt * v[row, j]
