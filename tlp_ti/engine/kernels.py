@@ -15,6 +15,13 @@ Scheme (per row, time level n, staggered velocities v^{n-1/2}):
   ``y_z(L) = (Y - y_{N-1}) / dz + dz / (2 T) (m Y'' + c |Y'| Y')`` written into the platform equation.
 * platform: the same leapfrog; the Morison drag on the relative velocity is linearised about the
   extrapolated mid-step velocity (one Newton step, second order, unconditionally stable).
+* tether loads (rows with tether.loading): the drag acts on the velocity relative to the flow s
+  (current, plus the wave velocity above the cut-off), ``q = w - s`` solves
+  ``q + b |q| q = r - s`` by the same root; the wave inertia adds to r; the top half cell's drag
+  and inertia enter the platform equation and the top slope; the straight model takes the flow's
+  load moment about the anchor quasi-statically. Set-down rows recompute the tension from the
+  offset at every step. Both are compile-time switches of the kernels: batches without them run
+  the paper's model alone, bit for bit.
 
 The array layout (columns and their meaning) is in :mod:`tlp_ti.engine.layout`.
 """
