@@ -150,11 +150,15 @@ def test_wave_inertia_on_a_drag_free_tether_follows_the_harmonic_closed_form(off
     """Drag off, no current, top held at x = Y0: the regular wave's inertia load, taken at the
     platform position (phase k Y0 - w t), drives the linear string, whose response is the
     closed form (platform at x = 0) delayed by t0 = k Y0 / w, on top of the straight line Y0 z / L.
-    Started on that steady state, the top slope follows it over four periods. The method-of-lines
-    check (test_tether_reference) and an emulation of the engine's leapfrog put the O(dz^2) error
-    at 2.7e-3 of the amplitude at 60 cells (k dz = 0.18, (k dz)^2 / 12 = 2.7e-3) and 6e-4 at 120
-    (the 1e-3 wave cut-off included); tolerances 1e-2 and 3e-3. At Y0 = 20 m the delay is a phase
-    of 0.36 rad: kinematics taken at x = 0 would miss by a third of the amplitude."""
+    Started on that steady state, the top slope follows it over four periods.
+
+    With the cut-off at 1e-12 (kinematics everywhere) the error is the grid's, O(dz^2): the method
+    of lines (test_tether_reference) puts it at 2.8e-3 of the amplitude at 60 cells (k dz = 0.18,
+    (k dz)^2 / 12 = 2.7e-3) and 7e-4 at 120; tolerances 4e-3 and 1e-3, and the ratio of the two
+    errors must show the second order (> 3). The default cut-off (1e-3: no kinematics below about
+    390 m under the keel) changes the top slope by 7.2e-4 of its amplitude in the method of lines;
+    tolerance 1e-3. At Y0 = 20 m the delay is a phase of 0.36 rad: kinematics taken at x = 0 would
+    miss by a third of the amplitude."""
     base = tlp_ti.paper_case()
     h = ref.HarmonicWaveResponse.of(
         **{k: v for k, v in tether_constants(base).items() if k != "drag_coefficient"},
@@ -172,16 +176,21 @@ def test_wave_inertia_on_a_drag_free_tether_follows_the_harmonic_closed_form(off
         "motion.amplitude": 0.0,
         "motion.mean_offset": offset,
     }
-    cases = [tlp_ti.paper_case(**values, **{"solver.nodes": nodes}) for nodes in (60, 120)]
+    runs = [(60, 1e-12), (120, 1e-12), (120, 1e-3)]
+    cases = [tlp_ti.paper_case(**values, **{"solver.nodes": nodes, "tether.wave_cutoff": cutoff}) for nodes, cutoff in runs]
     period = base.sea.wave_period
     ds = tlp_ti.simulate(cases, duration=4 * period, models=["prescribed"], history_interval=0.25)
     t = ds.time.values
     exact = offset / length + h.top_slope(t - delay)
     amplitude = abs(h.top_slope_amplitude)
     assert amplitude > 0.1 * base.motion.amplitude / length  # a load worth testing (1.8e-3)
-    errors = [float(np.max(np.abs(ds.top_slope.sel(case=i, model="prescribed").values - exact))) / amplitude for i in range(2)]
-    assert errors[0] < 1e-2 and errors[1] < 3e-3, errors
-    assert errors[1] < errors[0], errors
+    slopes = [ds.top_slope.sel(case=i, model="prescribed").values for i in range(len(runs))]
+    errors = [float(np.max(np.abs(slope - exact))) / amplitude for slope in slopes]
+    assert errors[0] < 4e-3 and errors[1] < 1e-3, errors
+    assert errors[0] / errors[1] > 3.0, errors
+    cutoff_effect = float(np.max(np.abs(slopes[2] - slopes[1]))) / amplitude
+    assert cutoff_effect < 1e-3, cutoff_effect
+    assert errors[2] < 2e-3, errors
 
 
 # (v) ------------------------------------------------------------------------------------------
