@@ -140,7 +140,7 @@ def test_a_diverging_coupled_run_is_reported_in_the_findings_and_flagged_in_the_
     assert written.divergence_time.sel(model="curved").values.tolist() == [0.0]
     frequency = tlp_ti.open_results(tmp_path / "frequency_study.nc")
     assert frequency.status.dims == ("period",)
-    assert frequency.status.values.tolist() == [1, 1, 1] and frequency.status.attrs["flag_meanings"] == "ok diverged"
+    assert frequency.status.values.tolist() == [1, 1, 1] and frequency.status.attrs["flag_meanings"] == "ok diverged tension_beyond_time_step_stability_limit"
     assert ours["prescribed surge at low frequency (periods >= 100 s)"].startswith("prescribed diverged at every period")
 
 

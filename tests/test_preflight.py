@@ -175,14 +175,14 @@ def test_a_campaign_that_does_not_fit_is_refused_before_its_folder_is_made(tmp_p
 
     path = tmp_path / "big.toml"
     path.write_text("[campaign]\nduration = 3600.0\n[tether]\ntension = [1e7, 1.2e7, 1.4e7, 1.6e7]\n[output]\nhistory_interval = 0.25\n")
-    monkeypatch.setattr(preflight, "available_memory", lambda: 4 * 2**20)
+    monkeypatch.setattr(preflight, "available_memory", lambda: 5 * 2**20)
     assert main(["run", str(path), "-o", str(tmp_path / "out"), "--no-progress", "--chunk-size", "4"]) == 2
     err = capsys.readouterr().err
     assert f"{path}: output.history_interval: must be >= " in err
-    assert "chunk 0 (4 cases) needs" in err and "4.0 MiB is available" in err
+    assert "chunk 0 (4 cases) needs" in err and "5.0 MiB is available" in err
     assert "statistics only (no [output] history_interval)" in err and "campaign.duration <= " in err
     assert not (tmp_path / "out").exists()
     # local workers share the machine's memory
-    with pytest.raises(CampaignError, match="2.0 MiB is available"):
+    with pytest.raises(CampaignError, match="2.5 MiB is available"):
         run_campaign(load_campaign(path), tmp_path / "out", chunk_size=1, workers=2)
     assert not (tmp_path / "out").exists()

@@ -364,3 +364,48 @@ def test_the_numpy_engine_refuses_the_extensions(values):
     """Refused when run (the case itself is valid): naming the parameter or the engine."""
     tlp_ti.paper_case(**values)
     raises_naming((next(iter(values)), "engine"), values, engine="numpy")
+
+
+def test_a_tension_past_the_time_steps_stability_limit_stops_the_row_with_status_2():
+    """With the set-down the tension grows with the offset; the step is chosen from T0, so a
+    row whose tension passes m dz^2 / dt^2 = T0 / C^2 (C the Courant number used) stops with
+    status 2 and NaN from then on; the same case at constant tension runs on, and so does the
+    set-down below that offset."""
+    base = tlp_ti.paper_case(**{"solver.nodes": 20, "sea.wave_height": 0.0})
+    probe = tlp_ti.simulate([base], duration=1.0, models=("curved",), history_interval=0.5)
+    courant = probe.solver_courant_number.item()
+    rho_g_area = 1025.0 * 9.80665 * base.platform.waterplane_area
+    limit_setdown = (1e7 / courant**2 - 1e7) * 16 / rho_g_area
+    length = 600.0
+    limit_offset = math.sqrt(2 * length * limit_setdown - limit_setdown**2)
+    assert 10.0 < limit_offset < 500.0
+    cases = [base.with_values({"tether.tension_model": "setdown", "initial.surge": 1.1 * limit_offset}), base.with_values({"initial.surge": 1.1 * limit_offset})]
+    ds = tlp_ti.simulate(cases, duration=20.0, models=("curved", "straight"), history_interval=0.5)
+    assert ds.model_status.values.tolist() == [[2, 2], [0, 0]]
+    assert np.isnan(ds.surge.isel(case=0).values).all()
+    assert np.isfinite(ds.surge.isel(case=1).values).all()
+    assert "tension_beyond_time_step_stability_limit" in ds.status.attrs["flag_meanings"]
+    surge = 0.9 * limit_offset
+    below = base.with_values({"tether.tension_model": "setdown", "initial.surge": surge})
+    calm = tlp_ti.simulate([below], duration=20.0, models=("curved",), history_interval=0.5)
+    assert calm.model_status.item() == 0
+    set_down = length - math.sqrt(length**2 - surge**2)
+    assert calm.tension.isel(time=0).item() == pytest.approx(1e7 + rho_g_area * set_down / 16, rel=1e-12)
+    assert calm.set_down.isel(time=0).item() == pytest.approx(set_down, rel=1e-12)
+
+
+def test_statistics_with_the_set_down_scale_the_varying_tension():
+    """In statistics mode the restoring force's statistics with the set-down are those of
+    n T(t) y_z(L), not n T0 times the slope's; without it they stay the slope's scaled."""
+    base = tlp_ti.paper_case(**{"solver.nodes": 20})
+    cases = [base.with_values({"tether.tension_model": "setdown"}), base]
+    stats = tlp_ti.simulate(cases, duration=60.0, history=False, history_interval=0.5)
+    history = tlp_ti.simulate(cases, duration=60.0, history_interval=0.5)
+    force = history.restoring_force
+    assert stats.restoring_force_max.values == pytest.approx(force.max("time").values, rel=1e-12)
+    assert stats.restoring_force_mean.values == pytest.approx(force.mean("time").values, rel=1e-9)
+    assert stats.tension_max.isel(case=0).values == pytest.approx(history.tension.isel(case=0).max("time").values, rel=1e-12)
+    assert (stats.tension_min.isel(case=0) >= 1e7).all() and (stats.tension_max.isel(case=0) > 1.01e7).all()
+    n_t0 = 16 * 1e7
+    assert not np.allclose(stats.restoring_force_max.isel(case=0).values, n_t0 * stats.top_slope_max.isel(case=0).values, rtol=1e-6)
+    assert np.array_equal(stats.restoring_force_max.isel(case=1).values, n_t0 * stats.top_slope_max.isel(case=1).values)

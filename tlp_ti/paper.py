@@ -213,10 +213,15 @@ def _slope_zero_crossings(coupled, summary):
 
 
 def _diverged(ds, model: str) -> str | None:
-    """'<model> diverged at t = ... s' when that model of case 0 diverged, else None."""
-    if not int(ds["model_status"].sel(case=0, model=model)):
+    """'<model> diverged at t = ... s' when that model of case 0 diverged (or 'stopped at t = ...
+    s: tension past the time step's stability limit' with the set-down), else None."""
+    status = int(ds["model_status"].sel(case=0, model=model))
+    if not status:
         return None
-    return f"{model} diverged at t = {float(ds['divergence_time'].sel(case=0, model=model)):g} s"
+    at = f"t = {float(ds['divergence_time'].sel(case=0, model=model)):g} s"
+    if status == 2:
+        return f"{model} stopped at {at}: tension past the time step's stability limit (lower solver.cfl)"
+    return f"{model} diverged at {at}"
 
 
 def _ratio(numerator: float, denominator: float) -> float:

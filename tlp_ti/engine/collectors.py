@@ -58,7 +58,7 @@ class StatisticsCollector:
         self.count = 0
         self._mean = np.zeros(shape)
         self._m2 = np.zeros(shape)
-        self.pending = np.zeros((rows, len(self.channels), 0))
+        self.pending = np.zeros((rows, shape[1], 0))
         self.minimum = np.full(shape, np.inf)
         self.maximum = np.full(shape, -np.inf)
         self.decimated = np.full((rows, self.n_decimated, 2), np.nan)
