@@ -113,3 +113,45 @@ def test_connection_fatigue_by_length_keeps_the_range_bins_bounds(tmp_path):
         bounds = counted[f"{name}_bounds"].values
         assert counted[name].attrs["bounds"] == f"{name}_bounds" and (bounds[:, 0] < bounds[:, 1]).all()
     assert "| 300 |" in done.stdout
+
+
+def test_tether_loads_small(tmp_path):
+    done = run_study("tether_loads.py", "-o", str(tmp_path), "--small")
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "fig_tether_loads.png",
+        "tether_loads_random.nc",
+        "tether_loads_regular.nc",
+        "tether_loads_summary.md",
+    ]
+    regular = tlp_ti.open_results(tmp_path / "tether_loads_regular.nc")
+    random = tlp_ti.open_results(tmp_path / "tether_loads_random.nc")
+    assert (regular.status == 0).all() and (random.status == 0).all()
+
+    def value(ds, name, variant, length, model="curved"):
+        chosen = (ds.variant.values == variant) & (ds.tether_length.values == length)
+        return float(ds[name].sel(model=model).isel(case=np.flatnonzero(chosen)).mean())
+
+    # the paper's model at 600 m in the paper's sea: its amplification 3.39
+    assert abs(value(regular, "amplification", 1, 600.0) / 3.39 - 1.0) < 0.01
+    for ds in (regular, random):
+        for length in (600.0, 2000.0):
+            for model in ("curved", "straight"):
+                # the deep sheared current pushes the platform further than the paper's
+                assert value(ds, "surge_mean", 2, length, model) > value(ds, "surge_mean", 1, length, model)
+                # the set-down lowers the mean offset against its own constant-tension variant
+                assert value(ds, "surge_mean", 5, length, model) < value(ds, "surge_mean", 4, length, model)
+                assert value(ds, "surge_mean", 6, length, model) < value(ds, "surge_mean", 1, length, model)
+    # ... and raises the tension above T0, which the constant-tension variants keep
+    setdown = regular.tether_tension_model.values == "setdown"
+    assert (regular.tension_max.isel(case=np.flatnonzero(setdown)) > regular.tether_tension.isel(case=np.flatnonzero(setdown))).all()
+    assert (regular.tension.isel(case=np.flatnonzero(~setdown)) == regular.tether_tension.isel(case=np.flatnonzero(~setdown))).all()
+    random_setdown = random.tether_tension_model.values == "setdown"
+    assert (random.tension_max.isel(case=np.flatnonzero(random_setdown)) > random.tether_tension.isel(case=np.flatnonzero(random_setdown))).all()
+    # fatigue counted for the constant-tension variants only
+    assert np.isfinite(random.force_range_m3.isel(case=np.flatnonzero(~random_setdown))).all()
+    assert np.isnan(random.force_range_m3.isel(case=np.flatnonzero(random_setdown))).all()
+    table = (tmp_path / "tether_loads_summary.md").read_text()
+    assert "| 600 | 1. paper model |" in table and "| 2000 | 6. set-down alone |" in table
+    assert "n/a (fatigue counting assumes constant tension)" in table
+    assert "| 600 | 1. paper model |" in done.stdout

@@ -420,3 +420,45 @@ def fatigue_against_length(summary, path, lines: dict, per: str) -> Path:
             axis.legend(fontsize=7)
     figure.tight_layout()
     return _save(figure, path)
+
+
+def variant_bars(columns: dict, quantities, path, labels=None, title: str = "") -> Path:
+    """Grouped bars, curved beside straight, per variant: one column of panels per entry of
+    ``columns`` (title -> Dataset with dims ``variant`` and ``model``), one row per quantity
+    ``(variable, axis label, scale)``; ``variable_low`` / ``variable_high``, where present and
+    apart, are drawn as error bars."""
+    plt = _pyplot()
+    titles = list(columns)
+    figure, axes = plt.subplots(len(quantities), len(titles), figsize=(3.4 * len(titles), 2.6 * len(quantities)), squeeze=False)
+    width = 0.38
+    for column, name in enumerate(titles):
+        ds = columns[name]
+        variants = ds["variant"].values
+        x = np.arange(variants.size)
+        for row, (variable, label, scale) in enumerate(quantities):
+            axis = axes[row, column]
+            for offset, model in ((-width / 2, "curved"), (width / 2, "straight")):
+                if model not in ds["model"].values:
+                    continue
+                values = ds[variable].sel(model=model).values * scale
+                error = None
+                if f"{variable}_low" in ds and f"{variable}_high" in ds:
+                    low = ds[f"{variable}_low"].sel(model=model).values * scale
+                    high = ds[f"{variable}_high"].sel(model=model).values * scale
+                    if np.any(high > low):
+                        error = np.vstack([values - low, high - values])
+                axis.bar(x + offset, values, width, yerr=error, capsize=2, color=_model_colour(model), label=model)
+            axis.set_xticks(x)
+            axis.set_xticklabels(labels if labels is not None else [str(v) for v in variants], fontsize=8)
+            axis.grid(alpha=0.3, axis="y")
+            if column == 0:
+                axis.set_ylabel(label, fontsize=9)
+            if row == 0:
+                axis.set_title(name, fontsize=9)
+            if row == len(quantities) - 1:
+                axis.set_xlabel("variant", fontsize=8)
+    axes[0, 0].legend(fontsize=8)
+    if title:
+        figure.suptitle(title, fontsize=10)
+    figure.tight_layout()
+    return _save(figure, path)
