@@ -97,3 +97,18 @@ def test_a_failed_write_leaves_no_file(result, tmp_path, monkeypatch):
 def test_writing_into_a_missing_folder_is_a_clear_error(result, tmp_path):
     with pytest.raises(FileNotFoundError, match="does not exist"):
         tlp_ti.write_netcdf(result, tmp_path / "absent" / "runs.nc")
+
+
+def test_strings_longer_than_the_first_files_survive_a_merge(tmp_path):
+    """A chunk read back carries its strings' width as an encoding ('<U4' for 'none'); a merged
+    file of chunks with longer values ('current+waves') must keep them whole."""
+    from tlp_ti.dataset import concatenate_cases, open_results, write_netcdf
+
+    parts = []
+    for index, loading in enumerate(("none", "current+waves")):
+        ds = tlp_ti.simulate([tlp_ti.paper_case(**{"tether.loading": loading, "solver.nodes": 10})], duration=2.0, history_interval=1.0)
+        write_netcdf(ds, tmp_path / f"part{index}.nc")
+        parts.append(open_results(tmp_path / f"part{index}.nc"))
+    assert parts[0].tether_loading.encoding.get("dtype") == np.dtype("<U4")
+    write_netcdf(concatenate_cases(parts), tmp_path / "merged.nc")
+    assert open_results(tmp_path / "merged.nc").tether_loading.values.tolist() == ["none", "current+waves"]

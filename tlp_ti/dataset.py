@@ -767,6 +767,10 @@ def _encoding(ds: xr.Dataset) -> dict:
     bounds = {variable.attrs["bounds"] for variable in ds.variables.values() if "bounds" in variable.attrs}
     encoding = {}
     for name, variable in ds.variables.items():
+        if variable.dtype.kind in "OUS":
+            # Variable-length strings: an encoding inherited from a file read back (a chunk's
+            # '<U4') would otherwise cut longer values of a merged file to that width.
+            encoding[name] = {"dtype": str}
         if variable.dtype.kind in "fiu" and variable.ndim > 0:
             encoding[name] = {"zlib": True, "complevel": 4}
             # CF-1.11 section 2.5.1: a coordinate variable has no missing values, so no _FillValue
