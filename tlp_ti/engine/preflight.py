@@ -116,7 +116,8 @@ def run_size(
     n_batches = -(-n_cases // batch)
     rows = batch * n_models
     chunk = _samples_per_launch(rows)
-    fields = rows * points * 8 * (2 + n_snapshots) + min(LAUNCH_BUFFER_BYTES, rows * chunk * layout.N_OUTPUT * 8)
+    # y, v, the current and the wave amplitude at each point, and the snapshots
+    fields = rows * points * 8 * (4 + n_snapshots) + min(LAUNCH_BUFFER_BYTES, rows * chunk * layout.N_OUTPUT * 8)
     if random:
         finest = min(case.sea.wave_grid_step for case in random)
         series = max(wave_series(case) for case in random)
