@@ -119,6 +119,25 @@ def test_results_carry_swept_coordinates_seeds_and_statistics(serial):
     assert "sea_peak_period" in list(results.attrs["swept_keys"])
 
 
+def test_cases_are_built_once_and_not_shipped_to_workers(tmp_path):
+    campaign = load_campaign(write(tmp_path, SMALL))
+    assert len(campaign._built) == campaign.n_cases
+    assert campaign.case(1) is campaign.case(1)
+    shipped = cloudpickle.loads(cloudpickle.dumps(campaign))
+    assert shipped._built == {} and shipped.identity == campaign.identity
+    assert shipped.case(1) == campaign.case(1)
+
+
+def test_chunks_are_written_uncompressed_and_results_compressed(serial):
+    import netCDF4
+
+    _, folder, _ = serial
+    chunk = next((folder / "chunks").glob("chunk-*.nc"))
+    for path, compressed in ((chunk, False), (folder / "results.nc", True)):
+        with netCDF4.Dataset(path) as nc:
+            assert nc["surge_series"].filters()["zlib"] is compressed, path
+
+
 def test_any_case_can_be_recomputed_alone(serial):
     path, _, results = serial
     campaign = load_campaign(path)
@@ -281,7 +300,12 @@ def test_a_full_disk_leaves_no_corrupt_file(serial, tmp_path, monkeypatch):
             handle.write(b"CDF\x01 partial")
         raise OSError(28, "No space left on device")
 
+    def full_store(self, store, **kwargs):
+        raise OSError(28, "No space left on device")
+
     monkeypatch.setattr(xr.Dataset, "to_netcdf", full)
+    # write_netcdf's path for data in memory
+    monkeypatch.setattr(xr.Dataset, "dump_to_store", full_store)
     with pytest.raises(OSError, match="No space left on device"):
         run_campaign(load_campaign(path), tmp_path / "out", chunk_size=5, progress=False)
     leftovers = [p.name for p in (tmp_path / "out" / "chunks").iterdir()]

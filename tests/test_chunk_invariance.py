@@ -10,7 +10,7 @@ import xarray as xr
 
 import tlp_ti
 from tlp_ti.analysis import random_sea_statistics
-from tlp_ti.campaigns import load_campaign, run_campaign
+from tlp_ti.campaigns import load_campaign, run_campaign, runner
 
 # 900 s at 0.5 s leaves 1741 decimated samples: scipy's Welch averages over a batch of series
 # round differently from one series at a time only from about 1100 samples on.
@@ -65,10 +65,17 @@ def runs(tmp_path_factory):
     for chunk_size in (1, 7, 16):
         results[chunk_size] = tlp_ti.open_results(run_campaign(load_campaign(path), folder / f"chunks-{chunk_size}", chunk_size=chunk_size, progress=False))
     results["two workers"] = tlp_ti.open_results(run_campaign(load_campaign(path), folder / "dask", chunk_size=7, workers=2, progress=False))
+    # the chunks of 7 merged again, a block at a time, as a large campaign's are
+    threshold = runner.STREAM_MERGE_BYTES
+    runner.STREAM_MERGE_BYTES = 0
+    try:
+        results["streamed merge"] = tlp_ti.open_results(runner.merge_chunks(folder / "chunks-7", load_campaign(path)))
+    finally:
+        runner.STREAM_MERGE_BYTES = threshold
     return results
 
 
-@pytest.mark.parametrize("run", [7, 16, "two workers"])
+@pytest.mark.parametrize("run", [7, 16, "two workers", "streamed merge"])
 def test_every_variable_is_the_same_whatever_the_chunks_and_workers(runs, run):
     reference = runs[1]
     assert reference.sizes["case"] == 16 and int(reference.status.max()) == 0

@@ -88,7 +88,13 @@ def test_a_failed_write_leaves_no_file(result, tmp_path, monkeypatch):
             handle.write("partial")
         raise OSError("disk full")
 
+    def broken_store(self, store, **kwargs):
+        # the file is created and open: the failure comes in the middle of writing it
+        raise OSError("disk full")
+
     monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+    # write_netcdf's path for data in memory
+    monkeypatch.setattr(xr.Dataset, "dump_to_store", broken_store)
     with pytest.raises(OSError, match="disk full"):
         tlp_ti.write_netcdf(result, tmp_path / "runs.nc")
     assert os.listdir(tmp_path) == []

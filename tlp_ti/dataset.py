@@ -704,13 +704,13 @@ def _snapshots_on_common_grid(raw) -> np.ndarray:
     return out
 
 
-def _encoding(ds: xr.Dataset) -> dict:
+def _encoding(ds: xr.Dataset, compress: bool = True) -> dict:
     # CF-1.11 section 7.1: a boundary variable has no _FillValue either.
     bounds = {variable.attrs["bounds"] for variable in ds.variables.values() if "bounds" in variable.attrs}
     encoding = {}
     for name, variable in ds.variables.items():
         if variable.dtype.kind in "fiu" and variable.ndim > 0:
-            encoding[name] = {"zlib": True, "complevel": 4}
+            encoding[name] = {"zlib": True, "complevel": 4} if compress else {"zlib": False}
             # CF-1.11 section 2.5.1: a coordinate variable has no missing values, so no _FillValue
             # (xarray gives every float variable one unless told not to).
             if name in ds.dims or name in bounds:
@@ -741,17 +741,40 @@ def atomic_output(path):
         raise
 
 
-def write_netcdf(ds: xr.Dataset, path) -> Path:
-    """Write ``ds`` to ``path`` (netCDF4, compressed) through a temporary file renamed at the end."""
+def write_netcdf(ds: xr.Dataset, path, compress: bool = True) -> Path:
+    """Write ``ds`` to ``path`` (netCDF4, zlib-compressed unless ``compress=False``) through a
+    temporary file renamed at the end."""
     path = Path(path)
+    encoding = _encoding(ds, compress)
     with atomic_output(path) as temporary:
-        ds.to_netcdf(temporary, engine="netcdf4", encoding=_encoding(ds))
+        if any(variable.chunks is not None for variable in ds.variables.values()):
+            ds.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
+        else:
+            _write_loaded(ds, temporary, encoding)
     return path
 
 
-def open_results(path) -> xr.Dataset:
+def _write_loaded(ds: xr.Dataset, path, encoding: dict):
+    """What ``ds.to_netcdf(path, engine="netcdf4", encoding=encoding)`` writes, for variables held
+    in memory, through the same xarray store, given its lock: to_netcdf asks Dask which scheduler
+    would write, and importing Dask and dask.distributed for that takes longer than writing a
+    small file."""
+    from xarray.backends import NetCDF4DataStore
+    from xarray.backends.netCDF4_ import NETCDF4_PYTHON_LOCK
+
+    store = NetCDF4DataStore.open(str(path), mode="w", format="NETCDF4", lock=NETCDF4_PYTHON_LOCK)
+    try:
+        ds.dump_to_store(store, encoding=encoding)
+    finally:
+        store.close()
+
+
+def open_results(path, lazy: bool = False) -> xr.Dataset:
     """Open a tlp_ti NetCDF file (loaded into memory, file closed). Times stay float seconds from
     the start of the simulation, as :func:`tlp_ti.simulate` returns them, not dates counted from
-    the nominal :data:`SIMULATION_EPOCH`."""
+    the nominal :data:`SIMULATION_EPOCH`. ``lazy=True``: the variables stay in the file as Dask
+    arrays, one block per variable, read when computed (the file stays open)."""
+    if lazy:
+        return xr.open_dataset(path, engine="netcdf4", decode_times=False, decode_timedelta=False, chunks={})
     with xr.open_dataset(path, engine="netcdf4", decode_times=False, decode_timedelta=False) as ds:
         return ds.load()

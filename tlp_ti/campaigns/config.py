@@ -98,6 +98,15 @@ class Campaign:
     realizations: int = 1
     site: "SiteSection | None" = None
     fatigue: dict | None = None  # the [fatigue] section, validated; None: no cycle counting
+    # index -> (Case, seed), filled by case(): load_campaign builds every case once to validate
+    # them, and the pre-flight check and the serial chunks reuse those. Not pickled (a Dask
+    # worker builds the cases of its own chunks).
+    _built: dict = field(default_factory=dict, repr=False, compare=False)
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state["_built"] = {}
+        return state
 
     def cycle_counting(self):
         """The cycle-counting settings of the [fatigue] section, or False."""
@@ -170,6 +179,12 @@ class Campaign:
         return values, seed
 
     def case(self, index: int) -> tuple[Case, int]:
+        built = self._built.get(index)
+        if built is None:
+            built = self._built[index] = self._build_case(index)
+        return built
+
+    def _build_case(self, index: int) -> tuple[Case, int]:
         values, seed = self.case_values(index)
         try:
             case = paper_case().with_values(values)

@@ -19,6 +19,12 @@ RESULTS = "results.nc"
 SITE = "site.nc"
 CHUNKS = "chunks"
 
+# simulate's memory budget for a chunk's sub-batches (wave tables and outputs): half of
+# simulate's default, since a campaign's process also holds the chunk's results and merges them.
+# Results do not depend on it (nor on how cases are grouped); measured no slower
+# (benchmarks/RESULTS.md).
+CHUNK_MEMORY_BUDGET = 384 * 2**20
+
 
 def chunk_ranges(n_cases: int, chunk_size: int) -> list[tuple[int, int]]:
     return [(start, min(start + chunk_size, n_cases)) for start in range(0, n_cases, chunk_size)]
@@ -49,8 +55,8 @@ def check_run(campaign: Campaign, chunk_size: int, workers: int | None = None, s
         for number, (start, stop) in enumerate(chunk_ranges(campaign.n_cases, chunk_size)):
             preflight(
                 cases[start:stop], campaign.models, campaign.duration, interval, history=history,
-                spectral_interval=max(campaign.spectral_interval, interval), fatigue=campaign.fatigue is not None,
-                available=available, keys=keys, label=f"chunk {number} ({stop - start} cases)",
+                spectral_interval=max(campaign.spectral_interval, interval), memory_budget=CHUNK_MEMORY_BUDGET,
+                fatigue=campaign.fatigue is not None, available=available, keys=keys, label=f"chunk {number} ({stop - start} cases)",
             )
     except ParameterError as error:
         raise CampaignError(campaign.file, error.key, f"must be {error.requirement}, got {error.value!r}") from None
@@ -79,6 +85,7 @@ def run_chunk(campaign: Campaign, start: int, stop: int, threads: int | None = N
         spinup=campaign.spinup,
         spectral_interval=max(campaign.spectral_interval, interval),
         fatigue=campaign.cycle_counting(),
+        memory_budget=CHUNK_MEMORY_BUDGET,
     )
     per_case = random_sea_statistics(ds, spinup=campaign.spinup)
     ds = ds.merge(per_case[[name for name in per_case.data_vars if name not in ds]])
@@ -179,7 +186,8 @@ def _finish_chunk(folder: Path, manifest: dict, index: int, ds, campaign: Campai
     ds.attrs.update(
         {"campaign_name": campaign.name, "swept_keys": _coordinate_names(campaign.swept_keys), "population_keys": campaign.population_keys}
     )
-    write_netcdf(ds, folder / manifest["chunks"][index]["file"])
+    # Uncompressed: a chunk is read once, by merge_chunks, which compresses results.nc.
+    write_netcdf(ds, folder / manifest["chunks"][index]["file"], compress=False)
     manifest["chunks"][index]["done"] = True
     _atomic_json(folder / MANIFEST, manifest)
 
@@ -234,7 +242,19 @@ def run_campaign(
             _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner, bar)
     finally:
         bar.close()
+    _release_free_memory()
     return merge_chunks(folder, campaign)
+
+
+def _release_free_memory():
+    """Give the heap the chunks freed back to the system (glibc keeps it otherwise), so that the
+    merge's blocks do not come on top of it in the peak memory. Nothing where there is no glibc."""
+    import ctypes
+
+    try:
+        ctypes.CDLL("libc.so.6").malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
 
 
 def _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner, bar):
@@ -267,6 +287,12 @@ def _run_on_dask(campaign, folder, manifest, pending, workers, scheduler, runner
             cluster.close()
 
 
+# Chunk files larger than this in all are merged a block at a time (Dask arrays read from the
+# chunk files as results.nc is written) instead of loaded whole: the merge then holds a few
+# chunks' variables rather than every case twice (the chunks and their concatenation).
+STREAM_MERGE_BYTES = 128 * 2**20
+
+
 def merge_chunks(folder, campaign: Campaign | None = None) -> Path:
     """Concatenate the chunk files along ``case`` into ``results.nc`` (chunks are in case order,
     so the merged case numbers are the campaign's)."""
@@ -274,11 +300,26 @@ def merge_chunks(folder, campaign: Campaign | None = None) -> Path:
 
     folder = Path(folder)
     manifest = read_manifest(folder)
-    parts = [open_results(folder / chunk["file"]) for chunk in manifest["chunks"]]
-    merged = concatenate_cases(parts)
-    if campaign is not None:
-        merged.attrs["campaign_file"] = campaign.text
-    return write_netcdf(merged, folder / RESULTS)
+    files = [folder / chunk["file"] for chunk in manifest["chunks"]]
+    lazy = sum(path.stat().st_size for path in files) > STREAM_MERGE_BYTES
+    parts = [open_results(path, lazy=lazy) for path in files]
+    try:
+        merged = concatenate_cases(parts)
+        if campaign is not None:
+            merged.attrs["campaign_file"] = campaign.text
+        if not lazy:
+            return write_netcdf(merged, folder / RESULTS)
+        import dask
+
+        # One block per variable, written one variable at a time: each HDF5 chunk of results.nc
+        # is then compressed once, as in the eager path (blocks cut at the campaign's chunks
+        # would rewrite, and recompress, the HDF5 chunks they share).
+        merged = merged.chunk({dim: -1 for dim in merged.dims})
+        with dask.config.set(scheduler="synchronous"):
+            return write_netcdf(merged, folder / RESULTS)
+    finally:
+        for part in parts:
+            part.close()
 
 
 def campaign_status(folder) -> str:
