@@ -237,7 +237,7 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
         if random_cases:
             origins, values = _wave_window(packed, fields, start, stop)
             # Only the batch's rows are copied, whatever the fields' capacity.
-            K.load_wave_window(values.astype(dtype), origins, fields["wave"], fields["wave_origin"])
+            K.load_wave_window(values.astype(dtype, copy=False), origins, fields["wave"], fields["wave_origin"])
 
     load_waves(*plan[0][:2])
     K.initialise(*state, *waves, rows, *switches)
