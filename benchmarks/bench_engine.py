@@ -24,11 +24,11 @@ import numpy as np
 DEEP_CURRENT = [[0.0, 1.5], [1000.0, 0.2]]
 
 
-def build_cases(count: int, nodes: int, loading: str = "none", tension_model: str = "constant", deep_current: bool = False, sea: str = "regular"):
+def build_cases(count: int, nodes: int, loading: str = "none", tension_model: str = "constant", deep_current: bool = False, sea: str = "regular", wave_cutoff: float = 1e-3):
     import tlp_ti
 
     rng = np.random.default_rng(20261213)
-    options = {"solver.nodes": nodes, "tether.loading": loading, "tether.tension_model": tension_model}
+    options = {"solver.nodes": nodes, "tether.loading": loading, "tether.tension_model": tension_model, "tether.wave_cutoff": wave_cutoff}
     if deep_current:
         options["current.profile"] = DEEP_CURRENT
     if sea != "regular":
@@ -59,6 +59,7 @@ def main(argv=None):
     parser.add_argument("--tension-model", choices=("constant", "setdown"), default="constant")
     parser.add_argument("--deep-current", action="store_true")
     parser.add_argument("--sea", choices=("regular", "jonswap"), default="regular")
+    parser.add_argument("--wave-cutoff", type=float, default=1e-3, help="tether.wave_cutoff")
     args = parser.parse_args(argv)
 
     started = time.perf_counter()
@@ -66,7 +67,7 @@ def main(argv=None):
     from tlp_ti import engine
 
     first_call = None
-    cases = build_cases(args.cases, args.nodes, args.loading, args.tension_model, args.deep_current, args.sea)
+    cases = build_cases(args.cases, args.nodes, args.loading, args.tension_model, args.deep_current, args.sea, args.wave_cutoff)
     if args.engine == "taichi":
         tlp_ti.init(arch=args.arch)
         # The first launch compiles the kernels for fields of this batch's size (or loads them
@@ -94,6 +95,7 @@ def main(argv=None):
                 "tension_model": args.tension_model,
                 "deep_current": args.deep_current,
                 "sea": args.sea,
+                "wave_cutoff": args.wave_cutoff,
                 "arch": raw.arch,
                 "cases": args.cases,
                 "nodes": args.nodes,

@@ -30,9 +30,10 @@ CONFIGURATIONS = {
     "current+waves + set-down": ["--loading", "current+waves", "--deep-current", "--tension-model", "setdown"],
     "paper model, JONSWAP": ["--sea", "jonswap"],
     "current+waves, JONSWAP": ["--sea", "jonswap", "--loading", "current+waves", "--deep-current"],
+    "current+waves, JONSWAP, wave_cutoff 1e-2": ["--sea", "jonswap", "--loading", "current+waves", "--deep-current", "--wave-cutoff", "1e-2"],
 }
 TARGETS = {"current (deep sheared profile)": 1.3, "current+waves, regular wave": 2.0, "current+waves, JONSWAP": 2.0}
-BASELINE = {"paper model, JONSWAP": "paper model, JONSWAP", "current+waves, JONSWAP": "paper model, JONSWAP"}
+BASELINE = {name: "paper model, JONSWAP" for name in CONFIGURATIONS if "JONSWAP" in name}
 
 
 def measure(extra, args) -> dict:

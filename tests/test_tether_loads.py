@@ -409,3 +409,51 @@ def test_statistics_with_the_set_down_scale_the_varying_tension():
     n_t0 = 16 * 1e7
     assert not np.allclose(stats.restoring_force_max.isel(case=0).values, n_t0 * stats.top_slope_max.isel(case=0).values, rtol=1e-6)
     assert np.array_equal(stats.restoring_force_max.isel(case=1).values, n_t0 * stats.top_slope_max.isel(case=1).values)
+
+
+def test_a_random_sea_of_one_component_loads_the_tether_as_the_regular_wave_does():
+    """The random-sea path (tether-point kinematics from the table, cubic Hermite velocity and its
+    derivative for the acceleration) against the closed form: a "table" spectrum so narrow that
+    the FFT grid (repetition period 75 s, dw = 2 pi / 75) holds one component, at the 15 s wave's
+    frequency, with amplitude sqrt(2 S dw) and the realization's phase phi. Its inertia load at
+    x = 0 is the regular wave's delayed by phi / w, so, drag off and started on that steady state,
+    the top slope follows the regular closed form delayed likewise. Tolerance 1.5e-3 of the
+    amplitude: the grid's 7e-4 at 120 cells (test (iv)) and the derivative of the Hermite
+    interpolant at a 0.25 s grid step, (w dt)^3 / 24 = 5e-5."""
+    omega = 2 * math.pi / 15.0
+    d_omega = 2 * math.pi / 75.0
+    amplitude = 12.5
+    density = amplitude**2 / (2 * d_omega)
+    sea = {
+        "sea.spectrum": "table",
+        "sea.spectrum_table": [[0.99 * omega, density], [1.01 * omega, density]],
+        "sea.repeat_period": 75.0,
+        "sea.wave_grid_step": 0.25,
+        "sea.realization": 3,
+    }
+    values = {
+        **sea,
+        "tether.drag_coefficient": 0.0,
+        "tether.loading": "current+waves",
+        "tether.wave_cutoff": 1e-12,
+        "current.profile": [[0.0, 0.0], [1.0, 0.0]],
+        "motion.amplitude": 0.0,
+        "solver.nodes": 120,
+    }
+    probe = tlp_ti.paper_case(**values)
+    synthesis = probe.sea.synthesis(60.0)
+    assert synthesis.omega.size == 1 and synthesis.omega[0] == pytest.approx(omega, rel=1e-12)
+    assert synthesis.amplitude[0] == pytest.approx(amplitude, rel=1e-12)
+    delay = synthesis.phase[0] / omega
+    h = ref.HarmonicWaveResponse.of(
+        **{k: v for k, v in tether_constants(probe).items() if k != "drag_coefficient"}, wave_amplitude=amplitude, wave_period=15.0
+    )
+    case = probe.with_values(
+        {"initial.tether_displacement": lambda z: h.displacement(z, -delay), "initial.tether_velocity": lambda z: h.velocity(z, -delay)}
+    )
+    ds = tlp_ti.simulate([case], duration=60.0, models=["prescribed"], history_interval=0.25)
+    assert int(ds.tether_first_wave_point.item()) == 1
+    slope = ds.top_slope.sel(case=0, model="prescribed").values
+    exact = h.top_slope(ds.time.values - delay)
+    error = float(np.max(np.abs(slope - exact))) / abs(h.top_slope_amplitude)
+    assert error < 1.5e-3, error

@@ -44,8 +44,10 @@ class PackedBatch:
     time_step: np.ndarray = field(default=None)  # (case,)
     steps_per_sample: np.ndarray = field(default=None)  # (case,)
     # Random seas: per case, the wave table (kernels.W_* series, grid points) or None, and the
-    # elevation at the platform's reference point with its rate on the same grid, or None.
+    # elevation at the platform's reference point with its rate on the same grid, or None; with
+    # wave loads on the tether, its points' kinematics (grid points, K_*, points) or None.
     wave_tables: list = field(default_factory=list)
+    node_tables: list = field(default_factory=list)
     elevation_tables: list = field(default_factory=list)
     # Tether loads: the current and the regular wave's velocity amplitude at each tether point
     # (row, point), zero for rows without loads; whether any row has loads or the set-down.
@@ -174,11 +176,18 @@ def hull_series(case: Case) -> int:
     return layout.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
 
 
+def wave_points(case: Case) -> int:
+    """Tether points with wave kinematics from a random sea's table (0 unless tether.loading is
+    "current+waves" in a random sea)."""
+    if not case.sea.is_random:
+        return 0
+    return max(case.segments + 1 - first_wave_point(case), 0)
+
+
 def wave_series(case: Case) -> int:
-    """Series of a random sea's wave table: the hull's, then with tether.loading "current+waves"
-    velocity, acceleration and jerk at each tether point above the wave cut-off."""
-    points = case.segments + 1 - first_wave_point(case)
-    return hull_series(case) + layout.NODE_SERIES * max(points, 0)
+    """Series of a random sea's tables, for their memory: the hull's, and with tether.loading
+    "current+waves" velocity and acceleration at each tether point above the wave cut-off."""
+    return hull_series(case) + layout.NODE_SERIES * wave_points(case)
 
 
 def point_depths(case: Case) -> np.ndarray:
@@ -286,7 +295,6 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
                 layout.LOADING_CODES[case.tether.loading],
                 layout.TENSION_CODES[case.tether.tension_model],
                 first_points[case_index],
-                hull_series(case),
             )
             if case.tether.loaded:
                 node_current[row, : nodes + 1] = current_at_points[case_index]
@@ -316,8 +324,9 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         platform_state=platform_state,
         time_step=time_steps,
         steps_per_sample=steps_per_sample,
-        wave_tables=[table for table, _ in waves],
-        elevation_tables=[elevation for _, elevation in waves],
+        wave_tables=[table for table, _, _ in waves],
+        elevation_tables=[elevation for _, elevation, _ in waves],
+        node_tables=[nodes for _, _, nodes in waves],
         node_current=node_current,
         node_wave=node_wave,
         loaded=any(case.tether.loaded for case in cases),
@@ -375,30 +384,28 @@ def hull_groups(case: Case) -> dict:
 
 
 def _wave_table(case: Case, duration: float, first_point: int):
-    """(wave table (kernels.W_* series, grid points), elevation (value and rate, grid points)) of
-    a random sea; (None, None) for the regular wave. With wave loads on the tether the table
-    also holds each tether point's kinematics from ``first_point`` up."""
+    """(wave table (kernels.W_* series, grid points), elevation (value and rate, grid points),
+    tether-point table (grid points, K_*, points from ``first_point`` up) or None) of a random sea;
+    (None, None, None) for the regular wave."""
     if not case.sea.is_random:
-        return None, None
+        return None, None, None
     groups = hull_groups(case)
     synthesis = case.sea.synthesis(duration)
     n_grid = int(math.ceil(duration / synthesis.grid_step)) + 2
     (velocity, acceleration), (force, force_rate) = synthesis.kinematics(
         groups["x"], groups["depth"], n_grid, inertia_weight=groups["inertia"]
     )
-    hull = hull_series(case)
-    table = np.zeros((wave_series(case), n_grid))
+    table = np.zeros((hull_series(case), n_grid))
     table[layout.W_INERTIA] = force
     table[layout.W_INERTIA_RATE] = force_rate
     table[layout.W_FIRST_ELEMENT : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = velocity
     table[layout.W_FIRST_ELEMENT + 1 : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = acceleration
-    if table.shape[0] > hull:
+    nodes = None
+    if wave_points(case):
         depths = point_depths(case)[first_point:]
-        point_velocity, point_acceleration, point_jerk = synthesis.point_kinematics(depths, n_grid)
-        table[hull::layout.NODE_SERIES] = point_velocity
-        table[hull + 1 :: layout.NODE_SERIES] = point_acceleration
-        table[hull + 2 :: layout.NODE_SERIES] = point_jerk
-    return table, synthesis.elevation(n_grid)
+        # (K_*, points, grid) -> (grid, K_*, points): one grid point's values side by side
+        nodes = np.ascontiguousarray(np.stack(synthesis.kinematics(np.zeros(depths.size), depths, n_grid)).transpose(2, 0, 1))
+    return table, synthesis.elevation(n_grid), nodes
 
 
 def _initial_tether(case: Case, heights: np.ndarray, surge: float):

@@ -74,10 +74,10 @@ from .layout import (
     I_LOADING,
     I_TENSION_MODEL,
     I_FIRST_WAVE_NODE,
-    I_NODE_SERIES,
     LOAD_NONE,
     TENSION_SETDOWN,
-    NODE_SERIES,
+    K_VELOCITY,
+    K_ACCELERATION,
     W_INERTIA,
     W_INERTIA_RATE,
     W_FIRST_ELEMENT,
@@ -244,6 +244,14 @@ def load_wave_window(values: ti.types.ndarray(), origins: ti.types.ndarray(), wa
 
 
 @ti.kernel
+def load_node_window(table: ti.types.ndarray(), origin: ti.i32, first_row: ti.i32, n_rows: ti.i32, points: ti.i32, node_table: ti.template()):
+    """Copy one case's window of tether-point kinematics (grid points origin .. origin + points - 1
+    of its table) into its rows of the field, straight from the case's table."""
+    for row, point, quantity, j in ti.ndrange(n_rows, points, table.shape[1], table.shape[2]):
+        node_table[first_row + row, point, quantity, j] = table[origin + point, quantity, j]
+
+
+@ti.kernel
 def read_samples(samples: ti.template(), out: ti.types.ndarray()):
     """Copy the recorded samples of the batch's rows (out's shape) out of the samples field."""
     for row, sample, output in ti.ndrange(out.shape[0], out.shape[1], out.shape[2]):
@@ -262,6 +270,7 @@ def initialise(
     wave_origin: ti.template(),
     node_current: ti.template(),
     node_wave: ti.template(),
+    node_table: ti.template(),
     n_rows: ti.i32,
     loaded: ti.template(),
     setdown: ti.template(),
@@ -293,13 +302,17 @@ def initialise(
         h10 = 0.0
         h01 = 0.0
         h11 = 0.0
+        d00 = 0.0
+        d10 = 0.0
+        d01 = 0.0
+        d11 = 0.0
         cw = 0.0
         sw = 0.0
         is_loaded = 0
         if ti.static(loaded):
             if row_int[row, I_LOADING] != LOAD_NONE:
                 is_loaded = 1
-                point, h00, h10, h01, h11, cw, sw = flow_context(row_float, row_int, wave_origin, row, 0.0, cos_phase, sin_phase)
+                point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(row_float, row_int, wave_origin, row, 0.0, cos_phase, sin_phase)
         if model != STRAIGHT:
             for j in range(1, nodes):
                 curvature = (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) / (dz * dz)
@@ -307,7 +320,7 @@ def initialise(
                 load = -drag * ti.abs(velocity) * velocity
                 if ti.static(loaded):
                     if is_loaded != 0:
-                        shift, wave_acceleration = point_flow(row_int, node_current, node_wave, wave, row, j, point, h00, h10, h01, h11, cw, sw)
+                        shift, wave_acceleration = point_flow(row_int, node_current, node_wave, node_table, row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
                         load = drag * ti.abs(shift - velocity) * (shift - velocity) + row_float[row, F_FLUID_INERTIA] * wave_acceleration
                 acceleration = (tension * curvature + load) / mass
                 v[row, j] = velocity - 0.5 * dt * acceleration
@@ -321,7 +334,7 @@ def initialise(
             if model == CURVED:
                 force -= row_float[row, F_COUNT] * tension * (surge - y[row, nodes - 1]) / dz
                 if is_loaded != 0:
-                    top_shift, top_acceleration = point_flow(row_int, node_current, node_wave, wave, row, nodes, point, h00, h10, h01, h11, cw, sw)
+                    top_shift, top_acceleration = point_flow(row_int, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
                     relative = top_shift - velocity
                     force += row_float[row, F_TOP_DRAG] * ti.abs(relative) * relative + row_float[row, F_TOP_FLUID_INERTIA] * top_acceleration
                 else:
@@ -331,7 +344,7 @@ def initialise(
                 force -= straight_stiffness * surge
                 if is_loaded != 0:
                     force += row_float[row, F_COUNT] / row_float[row, F_LENGTH] * straight_load(
-                        row_float, row_int, node_current, node_wave, wave, row, nodes, point, h00, h10, h01, h11, cw, sw
+                        row_float, row_int, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw
                     )
             acceleration = force / dynamic_mass
             platform_state[row, P_VELOCITY] = velocity - 0.5 * dt * acceleration
@@ -396,30 +409,61 @@ def flow_context(row_float: ti.template(), row_int: ti.template(), wave_origin: 
     h10 = 0.0
     h01 = 0.0
     h11 = 0.0
+    d00 = 0.0
+    d10 = 0.0
+    d01 = 0.0
+    d11 = 0.0
     cw = 0.0
     sw = 0.0
     if row_int[row, I_LOADING] != LOAD_NONE and row_int[row, I_FIRST_WAVE_NODE] <= row_int[row, I_NODES]:
         if row_int[row, I_WAVE_TABLE] != 0:
             point, h00, h10, h01, h11 = table_weights(row_float, wave_origin, row, t, wave_ramp)
+            d00, d10, d01, d11 = table_rate_weights(row_float, wave_origin, row, t, wave_ramp)
         else:
             cw = wave_ramp * cos_phase
             sw = row_float[row, F_WAVE_FREQUENCY] * wave_ramp * sin_phase
-    return point, h00, h10, h01, h11, cw, sw
+    return point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw
 
 
 @ti.func
-def point_flow(row_int: ti.template(), node_current: ti.template(), node_wave: ti.template(), wave: ti.template(), row, j, point, h00, h10, h01, h11, cw, sw):
+def table_flow(node_table: ti.template(), row, k, point, h00, h10, h01, h11, d00, d10, d01, d11):
+    """(wave velocity, acceleration) of tether point k above the cut-off, from the table: the
+    velocity's cubic Hermite interpolant (weights h) and its time derivative (weights d)."""
+    velocity_before = node_table[row, point, K_VELOCITY, k]
+    rate_before = node_table[row, point, K_ACCELERATION, k]
+    velocity_after = node_table[row, point + 1, K_VELOCITY, k]
+    rate_after = node_table[row, point + 1, K_ACCELERATION, k]
+    velocity = h00 * velocity_before + h10 * rate_before + h01 * velocity_after + h11 * rate_after
+    acceleration = d00 * velocity_before + d10 * rate_before + d01 * velocity_after + d11 * rate_after
+    return velocity, acceleration
+
+
+@ti.func
+def table_rate_weights(row_float: ti.template(), wave_origin: ti.template(), row, t, wave_ramp):
+    """The time derivatives of the cubic Hermite weights at t (times the ramp, whose own rate is
+    left out: it only starts the sea gently)."""
+    grid_step = row_float[row, F_WAVE_GRID_STEP]
+    position = t / grid_step - wave_origin[row]
+    s = position - ti.floor(position)
+    return (
+        6.0 * (s * s - s) / grid_step * wave_ramp,
+        (3.0 * s * s - 4.0 * s + 1.0) * wave_ramp,
+        6.0 * (s - s * s) / grid_step * wave_ramp,
+        (3.0 * s * s - 2.0 * s) * wave_ramp,
+    )
+
+
+@ti.func
+def point_flow(row_int: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw):
     """(flow velocity U + u, wave acceleration du/dt) at tether point j."""
     shift = node_current[row, j]
     acceleration = 0.0
     first = row_int[row, I_FIRST_WAVE_NODE]
     if j >= first:
         if row_int[row, I_WAVE_TABLE] != 0:
-            u = row_int[row, I_NODE_SERIES] + NODE_SERIES * (j - first)
-            shift += h00 * wave[row, u, point] + h10 * wave[row, u + 1, point] + h01 * wave[row, u, point + 1] + h11 * wave[row, u + 1, point + 1]
-            acceleration = (
-                h00 * wave[row, u + 1, point] + h10 * wave[row, u + 2, point] + h01 * wave[row, u + 1, point + 1] + h11 * wave[row, u + 2, point + 1]
-            )
+            velocity, wave_acceleration = table_flow(node_table, row, j - first, point, h00, h10, h01, h11, d00, d10, d01, d11)
+            shift += velocity
+            acceleration = wave_acceleration
         else:
             shift += node_wave[row, j] * cw
             acceleration = node_wave[row, j] * sw
@@ -428,8 +472,8 @@ def point_flow(row_int: ti.template(), node_current: ti.template(), node_wave: t
 
 @ti.func
 def loaded_sweep(
-    row_int: ti.template(), y: ti.template(), v: ti.template(), snapshots: ti.template(), node_current: ti.template(), node_wave: ti.template(), wave: ti.template(),
-    row, nodes, half_laplacian, four_b, inertia_step, dt, slot, point, h00, h10, h01, h11, cw, sw, diagnostics: ti.template(),
+    row_int: ti.template(), y: ti.template(), v: ti.template(), snapshots: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(),
+    row, nodes, half_laplacian, four_b, inertia_step, dt, slot, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics: ti.template(),
 ):
     """:func:`tether_sweep` for a loaded row: the points below the wave cut-off feel the current
     only (a loop LLVM vectorises), those above it the current and the waves."""
@@ -454,13 +498,10 @@ def loaded_sweep(
     # Points split .. N - 1 have waves (split >= I_FIRST_WAVE_NODE); one loop per kind of sea,
     # without branches inside.
     if row_int[row, I_WAVE_TABLE] != 0:
-        base = row_int[row, I_NODE_SERIES] - NODE_SERIES * row_int[row, I_FIRST_WAVE_NODE]
+        first = row_int[row, I_FIRST_WAVE_NODE]
         for j in range(split, nodes):
-            u = base + NODE_SERIES * j
-            shift = node_current[row, j] + (
-                h00 * wave[row, u, point] + h10 * wave[row, u + 1, point] + h01 * wave[row, u, point + 1] + h11 * wave[row, u + 1, point + 1]
-            )
-            acceleration = h00 * wave[row, u + 1, point] + h10 * wave[row, u + 2, point] + h01 * wave[row, u + 1, point + 1] + h11 * wave[row, u + 2, point + 1]
+            velocity, acceleration = table_flow(node_table, row, j - first, point, h00, h10, h01, h11, d00, d10, d01, d11)
+            shift = node_current[row, j] + velocity
             old_velocity = v[row, j]
             rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + inertia_step * acceleration
             relative = rhs - shift
@@ -486,7 +527,7 @@ def loaded_sweep(
 
 
 @ti.func
-def straight_load(row_float: ti.template(), row_int: ti.template(), node_current: ti.template(), node_wave: ti.template(), wave: ti.template(), row, nodes, point, h00, h10, h01, h11, cw, sw):
+def straight_load(row_float: ti.template(), row_int: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw):
     """The straight model's distributed load, taken quasi-statically: the flow's load on the
     tether held straight (as the paper's straight model, it ignores the tether's own motion
     through the water), its moment about the anchor per unit length I = integral f(z) z dz
@@ -501,7 +542,7 @@ def straight_load(row_float: ti.template(), row_int: ti.template(), node_current
         weight = dz * z
         if j == nodes:
             weight = 0.5 * dz * z
-        shift, acceleration = point_flow(row_int, node_current, node_wave, wave, row, j, point, h00, h10, h01, h11, cw, sw)
+        shift, acceleration = point_flow(row_int, node_current, node_wave, node_table, row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
         moment += weight * (drag * ti.abs(shift) * shift + fluid * acceleration)
     return moment
 
@@ -509,7 +550,7 @@ def straight_load(row_float: ti.template(), row_int: ti.template(), node_current
 @ti.func
 def platform_step(
     row_float: ti.template(), row_int: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
-    top_stiffness, straight_stiffness, loaded: ti.template(), node_current: ti.template(), node_wave: ti.template(), point, h00, h10, h01, h11, cw, sw, top_shift, top_acceleration,
+    top_stiffness, straight_stiffness, loaded: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
 ):
     """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force
     at n, the straight model's load moment I at n (loaded rows, else 0))."""
@@ -550,7 +591,7 @@ def platform_step(
         else:
             known -= straight_stiffness * surge
             if is_loaded != 0:
-                load_moment = straight_load(row_float, row_int, node_current, node_wave, wave, row, row_int[row, I_NODES], point, h00, h10, h01, h11, cw, sw)
+                load_moment = straight_load(row_float, row_int, node_current, node_wave, node_table, row, row_int[row, I_NODES], point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
                 known += row_float[row, F_COUNT] / row_float[row, F_LENGTH] * load_moment
         mid_velocity = (2.0 * dynamic_mass / dt * velocity_half + known) / implicit
         new_velocity = 2.0 * mid_velocity - velocity_half
@@ -758,7 +799,7 @@ def tension_state(row_float: ti.template(), row_int: ti.template(), row, surge, 
 @ti.func
 def step_row(
     row_float: ti.template(), row_int: ti.template(), elements: ti.template(), y: ti.template(), v: ti.template(), snapshots: ti.template(),
-    wave: ti.template(), wave_origin: ti.template(), node_current: ti.template(), node_wave: ti.template(),
+    wave: ti.template(), wave_origin: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(),
     row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
     diagnostics: ti.template(), loaded: ti.template(), setdown: ti.template(),
 ):
@@ -772,6 +813,10 @@ def step_row(
     h10 = 0.0
     h01 = 0.0
     h11 = 0.0
+    d00 = 0.0
+    d10 = 0.0
+    d01 = 0.0
+    d11 = 0.0
     cw = 0.0
     sw = 0.0
     top_shift = 0.0
@@ -780,8 +825,8 @@ def step_row(
     if ti.static(loaded):
         if row_int[row, I_LOADING] != LOAD_NONE:
             is_loaded = 1
-            point, h00, h10, h01, h11, cw, sw = flow_context(row_float, row_int, wave_origin, row, t, cos_phase, sin_phase)
-            top_shift, top_acceleration = point_flow(row_int, node_current, node_wave, wave, row, nodes, point, h00, h10, h01, h11, cw, sw)
+            point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(row_float, row_int, wave_origin, row, t, cos_phase, sin_phase)
+            top_shift, top_acceleration = point_flow(row_int, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
     below_top = 0.0
     kinetic = 0.0
     potential = 0.0
@@ -789,8 +834,8 @@ def step_row(
         if ti.static(loaded):
             if is_loaded != 0:
                 below_top, kinetic, potential = loaded_sweep(
-                    row_int, y, v, snapshots, node_current, node_wave, wave, row, nodes, half_laplacian, four_b, row_float[row, F_INERTIA_STEP], dt, slot,
-                    point, h00, h10, h01, h11, cw, sw, diagnostics,
+                    row_int, y, v, snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, row_float[row, F_INERTIA_STEP], dt, slot,
+                    point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
                 )
             else:
                 below_top, kinetic, potential = tether_sweep(y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
@@ -798,7 +843,7 @@ def step_row(
             below_top, kinetic, potential = tether_sweep(y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
     new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
         row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
-        top_stiffness, straight_stiffness, loaded, node_current, node_wave, point, h00, h10, h01, h11, cw, sw, top_shift, top_acceleration,
+        top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
     )
     acceleration = (new_velocity - velocity_half) / dt
     slope = 0.0
@@ -823,6 +868,7 @@ def advance(
     wave_origin: ti.template(),
     node_current: ti.template(),
     node_wave: ti.template(),
+    node_table: ti.template(),
     status: ti.template(),
     samples: ti.template(),
     snapshots: ti.template(),
@@ -896,7 +942,7 @@ def advance(
                 for step_in_block in range(plain_steps):
                     t = (first_plain + step_in_block) * dt
                     new_surge, new_velocity, plain_mid, unused_force, plain_slope, unused_below, unused_kinetic, unused_potential, unused_tension, unused_stiffness = step_row(
-                        row_float, row_int, elements, y, v, snapshots, wave, wave_origin, node_current, node_wave,
+                        row_float, row_int, elements, y, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
                         row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, -1,
                         False, loaded, setdown,
                     )
@@ -918,7 +964,7 @@ def advance(
                 if sample == stop_sample - 1:
                     slot = last_snapshot_slot
                 new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, stiffness = step_row(
-                    row_float, row_int, elements, y, v, snapshots, wave, wave_origin, node_current, node_wave,
+                    row_float, row_int, elements, y, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
                     row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
                     True, loaded, setdown,
                 )

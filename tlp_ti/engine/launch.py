@@ -56,6 +56,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         "snapshots": max(1, len(packed.snapshot_samples)),
         "wave_series": 1,
         "wave_points": 2,
+        "node_points": 1,
         # cycle counting: the fields are a single value each while no batch has asked for it
         "reversals": 1,
         "residue": 1,
@@ -68,6 +69,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
     random_tables = [table for table in packed.wave_tables if table is not None]
     if random_tables:
         needed["wave_series"] = max(table.shape[0] for table in random_tables)
+        needed["node_points"] = max([1] + [table.shape[2] for table in packed.node_tables if table is not None])
         # a window of a few grid points is enough to run; launch_plan shortens launches to fit it
         needed["wave_points"] = MIN_WAVE_POINTS
     current = _buffers.get("fields")
@@ -88,7 +90,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         # Room for a whole launch of samples of this batch's sea, within a memory budget.
         finest = min(c.sea.wave_grid_step for c in packed.cases if c.sea.is_random)
         whole_launch = int(math.ceil(chunk * packed.history_interval / finest)) + 3
-        affordable = WAVE_BUFFER_BYTES // (rows * sizes["wave_series"] * 8)
+        affordable = WAVE_BUFFER_BYTES // (rows * (sizes["wave_series"] + layout.NODE_SERIES * sizes["node_points"]) * 8)
         sizes["wave_points"] = int(max(sizes["wave_points"], min(whole_launch, affordable)))
     if cycles is not None:
         affordable = max(1, REVERSAL_BUFFER_BYTES // (rows * steps_per_sample * 8))
@@ -106,6 +108,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         "samples": (ti_float, (rows, chunk, layout.N_OUTPUT)),
         "snapshots": (ti_float, (rows, sizes["snapshots"], sizes["points"])),
         "wave": (ti_float, (rows, sizes["wave_series"], sizes["wave_points"])),
+        "node_table": (ti_float, (rows, sizes["wave_points"] if sizes["node_points"] > 1 else 1, layout.NODE_SERIES, sizes["node_points"])),
         "wave_origin": (ti.i32, (rows,)),
         "reversals": (ti_float, (rows, sizes["reversals"])),
         "reversal_count": (ti.i32, (rows,)),
@@ -148,10 +151,12 @@ def _samples_per_launch(rows: int) -> int:
 
 def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
     """Wave-table window of every row of the batch for the launch of samples [start, stop):
-    (origins (rows,), values (rows, series, points))."""
+    (origins (rows,), values (rows, series, points), and per case with tether-point kinematics
+    (its table, its window's origin, its first row))."""
     _, series, points = fields["wave"].shape
     rows = packed.n_rows
     wave = np.zeros((rows, series, points))
+    nodes = []
     origins = np.zeros(rows, dtype=np.int32)
     n_models = len(packed.models)
     for case_index, table in enumerate(packed.wave_tables):
@@ -170,7 +175,9 @@ def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
         selected = slice(case_index * n_models, (case_index + 1) * n_models)
         wave[selected, : window.shape[0], : window.shape[1]] = window
         origins[selected] = origin
-    return origins, wave
+        if packed.node_tables[case_index] is not None:
+            nodes.append((packed.node_tables[case_index], origin, case_index * n_models))
+    return origins, wave, nodes
 
 
 def _load(field_, values: np.ndarray):
@@ -223,7 +230,7 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
         counting = [True, *cycle_fields, cycles.first, cycles.counting.gate]
     chunk = max(1, min(chunk, LAUNCH_WORK // _work_per_sample(packed)))
     plan = _launch_plan(packed, chunk)
-    waves = [fields["wave"], fields["wave_origin"], fields["node_current"], fields["node_wave"]]
+    waves = [fields["wave"], fields["wave_origin"], fields["node_current"], fields["node_wave"], fields["node_table"]]
     switches = [bool(packed.loaded), bool(packed.setdown)]
 
     def count(closing):
@@ -235,9 +242,13 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
 
     def load_waves(start, stop):
         if random_cases:
-            origins, values = _wave_window(packed, fields, start, stop)
+            origins, values, nodes = _wave_window(packed, fields, start, stop)
             # Only the batch's rows are copied, whatever the fields' capacity.
             K.load_wave_window(values.astype(dtype, copy=False), origins, fields["wave"], fields["wave_origin"])
+            n_models = len(packed.models)
+            for table, origin, first_row in nodes:
+                table = table.astype(dtype, copy=False)
+                K.load_node_window(table, origin, first_row, n_models, min(fields["node_table"].shape[1], table.shape[0] - origin), fields["node_table"])
 
     load_waves(*plan[0][:2])
     K.initialise(*state, *waves, rows, *switches)

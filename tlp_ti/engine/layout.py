@@ -10,7 +10,8 @@ batches; all f64 unless stated; only rows 0..n_rows-1 are advanced):
   ``platform_state[row, P_*]``: Y^n, V^{n-1/2}, V^{n-3/2};
   ``status[row]`` (i32): 0 running, 1 diverged, 2 tension beyond the time step's stability limit;
   ``node_current[row, point]`` current at each tether point, ``node_wave[row, point]`` the
-  regular wave's velocity amplitude there (tether.loading);
+  regular wave's velocity amplitude there, ``node_table`` a random sea's kinematics there
+  (tether.loading);
   ``samples[row, sample - first_sample, O_*]`` outputs; ``snapshots[row, slot, point]`` tether shapes.
 """
 
@@ -63,8 +64,7 @@ I_WAVE_TABLE = 4  # 1: the wave comes from the wave table (random sea), 0: analy
 I_LOADING = 5  # LOAD_NONE, LOAD_CURRENT or LOAD_WAVES (tether.loading)
 I_TENSION_MODEL = 6  # TENSION_CONSTANT or TENSION_SETDOWN
 I_FIRST_WAVE_NODE = 7  # first tether point with wave kinematics (points up to N); N + 1: none
-I_NODE_SERIES = 8  # wave-table series of that point's velocity (random seas); then acceleration, jerk, next point
-N_ROW_INT = 9
+N_ROW_INT = 8
 
 LOAD_NONE, LOAD_CURRENT, LOAD_WAVES = 0, 1, 2
 LOADING_CODES = {"none": LOAD_NONE, "current": LOAD_CURRENT, "current+waves": LOAD_WAVES}
@@ -76,9 +76,12 @@ TENSION_CODES = {"constant": TENSION_CONSTANT, "setdown": TENSION_SETDOWN}
 W_INERTIA = 0  # inertia force sum rho Cm V du/dt (N)
 W_INERTIA_RATE = 1
 W_FIRST_ELEMENT = 2  # element e: velocity at 2 + 2 e, acceleration at 3 + 2 e
-# After the hull's series, with tether.loading "current+waves": per tether point from
-# I_FIRST_WAVE_NODE up, its wave velocity, acceleration and jerk (I_NODE_SERIES + 3 (j - first)).
-NODE_SERIES = 3
+# Random seas with tether.loading "current+waves": the tether points' wave velocity and its rate
+# on the same grid, node_table[row, grid point - wave_origin[row], K_*, j - I_FIRST_WAVE_NODE]:
+# for one grid point the points lie side by side, so the tether sweep reads them with unit
+# stride. The acceleration is the time derivative of the velocity's cubic Hermite interpolant.
+K_VELOCITY, K_ACCELERATION = 0, 1
+NODE_SERIES = 2
 
 # elements columns
 E_DRAG = 0  # rho Cd A / 2

@@ -368,15 +368,6 @@ class Synthesis:
         base = self.amplitude * np.exp(-1j * (self.wave_number * x + self.phase))
         return self._series(np.stack([base, 1j * self.omega * base]), n_samples)
 
-    def point_kinematics(self, depth, n_samples: int):
-        """Wave particle velocity, acceleration and jerk at x = 0 and the given depths on the wave
-        grid, each of shape (points, n_samples): value and rate for cubic Hermite interpolation
-        of both velocity and acceleration."""
-        depth = np.asarray(depth, dtype=float)[:, None]
-        base = self.amplitude * self.omega * depth_attenuation(self.wave_number, depth, self.water_depth) * np.exp(-1j * self.phase)
-        rate = 1j * self.omega
-        return self._series(np.stack([base, rate * base, rate * rate * base]), n_samples)
-
     def kinematics(self, x, depth, n_samples: int, inertia_weight=None):
         """Wave particle velocity and acceleration at points (x, depth) on the wave grid, and,
         with ``inertia_weight`` (rho Cm V per point), the inertia force and its time derivative.
