@@ -419,7 +419,7 @@ def test_a_random_sea_of_one_component_loads_the_tether_as_the_regular_wave_does
     x = 0 is the regular wave's delayed by phi / w, so, drag off and started on that steady state,
     the top slope follows the regular closed form delayed likewise. Tolerance 1.5e-3 of the
     amplitude: the grid's 7e-4 at 120 cells (test (iv)) and the derivative of the Hermite
-    interpolant at a 0.25 s grid step, (w dt)^3 / 24 = 5e-5."""
+    interpolant at a 0.25 s grid step, about (w dt)^3 / 130 = 1e-5 (measured: 5.8e-4 in all)."""
     omega = 2 * math.pi / 15.0
     d_omega = 2 * math.pi / 75.0
     amplitude = 12.5

@@ -44,10 +44,11 @@ class PackedBatch:
     time_step: np.ndarray = field(default=None)  # (case,)
     steps_per_sample: np.ndarray = field(default=None)  # (case,)
     # Random seas: per case, the wave table (kernels.W_* series, grid points) or None, and the
-    # elevation at the platform's reference point with its rate on the same grid, or None; with
-    # wave loads on the tether, its points' kinematics (grid points, K_*, points) or None.
+    # elevation at the platform's reference point with its rate on the same grid, or None.
     wave_tables: list = field(default_factory=list)
-    node_tables: list = field(default_factory=list)
+    # With wave loads on the tethers in a random sea: every case's tether-point kinematics in one
+    # array (case, grid point, K_*, point above the cut-off), zero where a case has none; else None.
+    node_record: np.ndarray | None = None
     elevation_tables: list = field(default_factory=list)
     # Tether loads: the current and the regular wave's velocity amplitude at each tether point
     # (row, point), zero for rows without loads; whether any row has loads or the set-down.
@@ -307,7 +308,15 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
             if model != "prescribed":
                 platform_state[row, layout.P_SURGE] = surge
                 platform_state[row, layout.P_VELOCITY] = case.initial.surge_velocity
-    waves = [_wave_table(case, duration, first) for case, first in zip(cases, first_points)]
+    node_points = [wave_points(case) for case in cases]
+    node_record = None
+    if max(node_points) > 0:
+        grid = max(case.sea.grid_points(duration) for case, points in zip(cases, node_points) if points)
+        node_record = np.zeros((len(cases), grid, layout.NODE_SERIES, max(node_points)))
+    waves = [
+        _wave_table(case, duration, first, None if node_record is None else node_record[index])
+        for index, (case, first) in enumerate(zip(cases, first_points))
+    ]
     return PackedBatch(
         cases=cases,
         models=models,
@@ -324,9 +333,9 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         platform_state=platform_state,
         time_step=time_steps,
         steps_per_sample=steps_per_sample,
-        wave_tables=[table for table, _, _ in waves],
-        elevation_tables=[elevation for _, elevation, _ in waves],
-        node_tables=[nodes for _, _, nodes in waves],
+        wave_tables=[table for table, _ in waves],
+        elevation_tables=[elevation for _, elevation in waves],
+        node_record=node_record,
         node_current=node_current,
         node_wave=node_wave,
         loaded=any(case.tether.loaded for case in cases),
@@ -383,12 +392,13 @@ def hull_groups(case: Case) -> dict:
     return {"x": x, "depth": depth, "drag": drag, "inertia": inertia, "current": case.current.speed(depth, case.keel_depth)}
 
 
-def _wave_table(case: Case, duration: float, first_point: int):
-    """(wave table (kernels.W_* series, grid points), elevation (value and rate, grid points),
-    tether-point table (grid points, K_*, points from ``first_point`` up) or None) of a random sea;
-    (None, None, None) for the regular wave."""
+def _wave_table(case: Case, duration: float, first_point: int, node_record=None):
+    """(wave table (kernels.W_* series, grid points), elevation (value and rate, grid points)) of
+    a random sea, (None, None) for the regular wave; with wave loads on the tether also its
+    points' kinematics from ``first_point`` up, written into ``node_record`` (grid points, K_*,
+    points)."""
     if not case.sea.is_random:
-        return None, None, None
+        return None, None
     groups = hull_groups(case)
     synthesis = case.sea.synthesis(duration)
     n_grid = int(math.ceil(duration / synthesis.grid_step)) + 2
@@ -400,12 +410,13 @@ def _wave_table(case: Case, duration: float, first_point: int):
     table[layout.W_INERTIA_RATE] = force_rate
     table[layout.W_FIRST_ELEMENT : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = velocity
     table[layout.W_FIRST_ELEMENT + 1 : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = acceleration
-    nodes = None
     if wave_points(case):
         depths = point_depths(case)[first_point:]
-        # (K_*, points, grid) -> (grid, K_*, points): one grid point's values side by side
-        nodes = np.ascontiguousarray(np.stack(synthesis.kinematics(np.zeros(depths.size), depths, n_grid)).transpose(2, 0, 1))
-    return table, synthesis.elevation(n_grid), nodes
+        velocity, acceleration = synthesis.kinematics(np.zeros(depths.size), depths, n_grid)
+        # (points, grid) -> (grid, points): one grid point's values side by side
+        node_record[:n_grid, layout.K_VELOCITY, : depths.size] = velocity.T
+        node_record[:n_grid, layout.K_ACCELERATION, : depths.size] = acceleration.T
+    return table, synthesis.elevation(n_grid)
 
 
 def _initial_tether(case: Case, heights: np.ndarray, surge: float):

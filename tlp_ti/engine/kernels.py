@@ -244,11 +244,18 @@ def load_wave_window(values: ti.types.ndarray(), origins: ti.types.ndarray(), wa
 
 
 @ti.kernel
-def load_node_window(table: ti.types.ndarray(), origin: ti.i32, first_row: ti.i32, n_rows: ti.i32, points: ti.i32, node_table: ti.template()):
-    """Copy one case's window of tether-point kinematics (grid points origin .. origin + points - 1
-    of its table) into its rows of the field, straight from the case's table."""
-    for row, point, quantity, j in ti.ndrange(n_rows, points, table.shape[1], table.shape[2]):
-        node_table[first_row + row, point, quantity, j] = table[origin + point, quantity, j]
+def load_node_window(record: ti.types.ndarray(), origins: ti.types.ndarray(), n_rows: ti.i32, n_models: ti.i32, points: ti.i32, node_table: ti.template()):
+    """Copy the next launch's window of every row's tether-point kinematics (grid points
+    origins[case] .. + points - 1 of the batch's record) into the field, in one launch."""
+    # Rows in parallel, each row's window serially: no index arithmetic per value.
+    for row in range(n_rows):
+        case = row // n_models
+        for point in range(points):
+            grid_point = origins[case] + point
+            if grid_point < record.shape[1]:
+                for quantity in range(record.shape[2]):
+                    for j in range(record.shape[3]):
+                        node_table[row, point, quantity, j] = record[case, grid_point, quantity, j]
 
 
 @ti.kernel

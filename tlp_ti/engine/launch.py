@@ -69,7 +69,8 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
     random_tables = [table for table in packed.wave_tables if table is not None]
     if random_tables:
         needed["wave_series"] = max(table.shape[0] for table in random_tables)
-        needed["node_points"] = max([1] + [table.shape[2] for table in packed.node_tables if table is not None])
+        if packed.node_record is not None:
+            needed["node_points"] = packed.node_record.shape[3]
         # a window of a few grid points is enough to run; launch_plan shortens launches to fit it
         needed["wave_points"] = MIN_WAVE_POINTS
     current = _buffers.get("fields")
@@ -151,12 +152,11 @@ def _samples_per_launch(rows: int) -> int:
 
 def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
     """Wave-table window of every row of the batch for the launch of samples [start, stop):
-    (origins (rows,), values (rows, series, points), and per case with tether-point kinematics
-    (its table, its window's origin, its first row))."""
+    (origins (rows,), values (rows, series, points), origins per case (cases,))."""
     _, series, points = fields["wave"].shape
     rows = packed.n_rows
     wave = np.zeros((rows, series, points))
-    nodes = []
+    case_origins = np.zeros(len(packed.cases), dtype=np.int32)
     origins = np.zeros(rows, dtype=np.int32)
     n_models = len(packed.models)
     for case_index, table in enumerate(packed.wave_tables):
@@ -175,9 +175,8 @@ def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
         selected = slice(case_index * n_models, (case_index + 1) * n_models)
         wave[selected, : window.shape[0], : window.shape[1]] = window
         origins[selected] = origin
-        if packed.node_tables[case_index] is not None:
-            nodes.append((packed.node_tables[case_index], origin, case_index * n_models))
-    return origins, wave, nodes
+        case_origins[case_index] = origin
+    return origins, wave, case_origins
 
 
 def _load(field_, values: np.ndarray):
@@ -242,14 +241,13 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
 
     def load_waves(start, stop):
         if random_cases:
-            origins, values, nodes = _wave_window(packed, fields, start, stop)
+            origins, values, case_origins = _wave_window(packed, fields, start, stop)
             # Only the batch's rows are copied, whatever the fields' capacity.
             K.load_wave_window(values.astype(dtype, copy=False), origins, fields["wave"], fields["wave_origin"])
-            n_models = len(packed.models)
-            for table, origin, first_row in nodes:
-                table = table.astype(dtype, copy=False)
-                K.load_node_window(table, origin, first_row, n_models, min(fields["node_table"].shape[1], table.shape[0] - origin), fields["node_table"])
+            if packed.node_record is not None:
+                K.load_node_window(node_record, case_origins, rows, len(packed.models), fields["node_table"].shape[1], fields["node_table"])
 
+    node_record = None if packed.node_record is None else packed.node_record.astype(dtype, copy=False)
     load_waves(*plan[0][:2])
     K.initialise(*state, *waves, rows, *switches)
     for start, stop, slot in plan:
