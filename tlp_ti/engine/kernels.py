@@ -304,17 +304,7 @@ def initialise(
         surge = platform_state[row, P_SURGE]
         tension, unused_laplacian, unused_top_stiffness, straight_stiffness = tension_state(row_float, row_int, row, surge, setdown)
         cos_phase, sin_phase = wave_phase(row_float, row, 0.0, surge)
-        point = 0
-        h00 = 0.0
-        h10 = 0.0
-        h01 = 0.0
-        h11 = 0.0
-        d00 = 0.0
-        d10 = 0.0
-        d01 = 0.0
-        d11 = 0.0
-        cw = 0.0
-        sw = 0.0
+        point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
         is_loaded = 0
         if ti.static(loaded):
             if row_int[row, I_LOADING] != LOAD_NONE:
@@ -406,22 +396,18 @@ def setdown_tension(row_float: ti.template(), row, surge):
 
 
 @ti.func
+def no_flow():
+    """The flow context of a row without waves on its tether (see :func:`flow_context`)."""
+    return 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+@ti.func
 def flow_context(row_float: ti.template(), row_int: ti.template(), wave_origin: ti.template(), row, t, cos_phase, sin_phase):
     """What every loaded point needs to evaluate the waves at time t: the table's grid point and
     Hermite weights (random sea), or the regular wave's ramp cos(phase) and omega ramp sin(phase)
     (velocity and acceleration per unit velocity amplitude)."""
     wave_ramp = ramp(t, row_float[row, F_WAVE_RAMP])
-    point = 0
-    h00 = 0.0
-    h10 = 0.0
-    h01 = 0.0
-    h11 = 0.0
-    d00 = 0.0
-    d10 = 0.0
-    d01 = 0.0
-    d11 = 0.0
-    cw = 0.0
-    sw = 0.0
+    point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
     if row_int[row, I_LOADING] != LOAD_NONE and row_int[row, I_FIRST_WAVE_NODE] <= row_int[row, I_NODES]:
         if row_int[row, I_WAVE_TABLE] != 0:
             point, h00, h10, h01, h11 = table_weights(row_float, wave_origin, row, t, wave_ramp)
@@ -815,17 +801,7 @@ def step_row(
     dt = row_float[row, F_DT]
     four_b = row_float[row, F_FOUR_B]
     tension, half_laplacian, top_stiffness, straight_stiffness = tension_state(row_float, row_int, row, surge, setdown)
-    point = 0
-    h00 = 0.0
-    h10 = 0.0
-    h01 = 0.0
-    h11 = 0.0
-    d00 = 0.0
-    d10 = 0.0
-    d01 = 0.0
-    d11 = 0.0
-    cw = 0.0
-    sw = 0.0
+    point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
     top_shift = 0.0
     top_acceleration = 0.0
     is_loaded = 0
