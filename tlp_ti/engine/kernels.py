@@ -349,6 +349,20 @@ def initialise(
 
 
 @ti.func
+def shape_diagnostics(y: ti.template(), snapshots: ti.template(), row, nodes, slot):
+    """The sum of the squared segment stretches of the shape y^n, which goes to snapshot ``slot``
+    too (if >= 0)."""
+    potential = 0.0
+    for j in range(1, nodes + 1):
+        stretch = y[row, j] - y[row, j - 1]
+        potential += stretch * stretch
+    if slot >= 0:
+        for j in range(1, nodes):
+            snapshots[row, slot, j] = y[row, j]
+    return potential
+
+
+@ti.func
 def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
     """One leapfrog step of the tether's interior nodes: y^n -> y^{n+1}, v^{n-1/2} -> v^{n+1/2}.
 
@@ -360,12 +374,7 @@ def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), r
     kinetic = 0.0
     potential = 0.0
     if ti.static(diagnostics):
-        for j in range(1, nodes + 1):
-            stretch = y[row, j] - y[row, j - 1]
-            potential += stretch * stretch
-        if slot >= 0:
-            for j in range(1, nodes):
-                snapshots[row, slot, j] = y[row, j]
+        potential = shape_diagnostics(y, snapshots, row, nodes, slot)
     for j in range(1, nodes):
         old_velocity = v[row, j]
         rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1])
@@ -473,12 +482,7 @@ def loaded_sweep(
     kinetic = 0.0
     potential = 0.0
     if ti.static(diagnostics):
-        for j in range(1, nodes + 1):
-            stretch = y[row, j] - y[row, j - 1]
-            potential += stretch * stretch
-        if slot >= 0:
-            for j in range(1, nodes):
-                snapshots[row, slot, j] = y[row, j]
+        potential = shape_diagnostics(y, snapshots, row, nodes, slot)
     split = ti.max(1, ti.min(row_int[row, I_FIRST_WAVE_NODE], nodes))
     for j in range(1, split):
         old_velocity = v[row, j]
