@@ -11,6 +11,7 @@ import tlp_ti
 from tlp_ti.campaigns.report import fatigue_summary, make_report
 from tlp_ti.cli import main
 from tlp_ti.reliability.fatigue import SECONDS_PER_YEAR
+from test_site_campaign import CAMPAIGN as SITE_CAMPAIGN
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 SITE_A = Path(__file__).resolve().parents[1] / "studies" / "data" / "ec_benchmark_A.txt.gz"
@@ -46,28 +47,14 @@ realizations = 3
 node_spacing = 25.0
 """
 
-SITE = """
-[campaign]
-name = "site fatigue check"
-seed = 3
-duration = 300.0
-spinup = 100.0
+# The site campaign of test_site_campaign, long-term method only (the fatigue uses its bins).
+SITE = (
+    SITE_CAMPAIGN.replace('name = "site check"', 'name = "site fatigue check"')
+    .replace('method = "both"', 'method = "long-term"')
+    .replace("contour_points = 2\n", "")
+)
+assert 'method = "long-term"' in SITE and "contour_points" not in SITE
 
-[tether]
-length = [300.0, 400.0]
-
-[solver]
-node_spacing = 25.0
-
-[site]
-file = "ec_benchmark_A.txt.gz"
-method = "long-term"
-return_periods = [100.0]
-seeds = 3
-height_step = 4.0
-period_step = 4.0
-relative_left_out = 0.9
-"""
 
 COUNTED = {"rotation": ("top_slope", K_RADIAN), "horizontal load": ("tether_force", K_NEWTON)}
 FORCE_SHOWN = 1e-3  # the table shows the force ranges in kN
