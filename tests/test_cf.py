@@ -90,10 +90,16 @@ def files(tmp_path_factory):
         snapshot_times=[100.0],
         fatigue=True,
     )
+    # the beyond-the-paper options: tether loads in a deep current, the set-down's tension
+    extended = tlp_ti.paper_case(
+        **{"tether.loading": "current+waves", "tether.tension_model": "setdown", "current.profile": [[0.0, 1.5], [1000.0, 0.2]], "solver.nodes": 20}
+    )
+    loaded = tlp_ti.simulate([extended], duration=30.0, history_interval=0.5)
     paths = {
         "paper_1985.nc": study.paths["paper_1985.nc"],
         "frequency_study.nc": study.paths["frequency_study.nc"],
         "statistics.nc": tlp_ti.write_netcdf(statistics, folder / "statistics.nc"),
+        "tether_loads.nc": tlp_ti.write_netcdf(loaded, folder / "tether_loads.nc"),
     }
     # histories and per-case random-sea statistics, as studies/depth_sweep.toml writes them
     campaign = folder / "campaign.toml"
@@ -104,7 +110,7 @@ def files(tmp_path_factory):
 
 
 # The chunks hold the same variables as results.nc; the checker takes about 10 s a file.
-@pytest.mark.parametrize("name", ["paper_1985.nc", "frequency_study.nc", "statistics.nc", "results.nc"])
+@pytest.mark.parametrize("name", ["paper_1985.nc", "frequency_study.nc", "statistics.nc", "results.nc", "tether_loads.nc"])
 def test_no_high_or_medium_priority_cf_failures(files, name):
     found, unexpected = check(files[name])
     assert found == [], found
