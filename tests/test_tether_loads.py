@@ -457,3 +457,20 @@ def test_a_random_sea_of_one_component_loads_the_tether_as_the_regular_wave_does
     exact = h.top_slope(ds.time.values - delay)
     error = float(np.max(np.abs(slope - exact))) / abs(h.top_slope_amplitude)
     assert error < 1.5e-3, error
+
+
+def test_fatigue_counting_with_the_set_down_is_refused_before_anything_is_written(tmp_path, capsys):
+    """The cycle counts take the force per tether as T0 times the slope, which the set-down's
+    varying tension would make wrong: refused by the pre-flight check, naming the key, and a
+    campaign with a [fatigue] section makes no folder."""
+    from tlp_ti.cli import main
+
+    case = tlp_ti.paper_case(**{"tether.tension_model": "setdown", "solver.nodes": 10})
+    with pytest.raises(tlp_ti.ParameterError, match="tether.tension_model must be 'constant' when fatigue cycles are counted"):
+        tlp_ti.simulate([case], duration=10.0, fatigue=True)
+    path = tmp_path / "campaign.toml"
+    path.write_text('[campaign]\nduration = 10.0\n[tether]\ntension_model = "setdown"\n[fatigue]\ncurve = "DNV-D-seawater-cp"\nstress_per_radian = 1000.0\n')
+    assert main(["run", str(path), "-o", str(tmp_path / "out"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "tether.tension_model: must be 'constant' when fatigue cycles are counted" in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()

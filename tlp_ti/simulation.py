@@ -53,10 +53,6 @@ def simulate(
         raise ParameterError("fatigue", fatigue, "used with engine 'taichi' (the kernels count every time step)")
     cases = check_cases(cases)
     models = check_models(models)
-    if counting is not None and any(c.tether.tension_model == "setdown" for c in cases):
-        raise ParameterError(
-            "fatigue", fatigue, "off with tether.tension_model 'setdown' (the cycle counts take the force per tether as a constant tension times the slope)"
-        )
     duration, history_interval, snapshot_times = check_run_settings(duration, history_interval, snapshot_times)
     spinup = check_number("spinup", spinup, unit="s", ge=0, lt=duration)
     spectral_interval = check_number("spectral_interval", spectral_interval, unit="s", ge=history_interval, le=duration)

@@ -161,6 +161,12 @@ def preflight(
     names the run in messages. Arguments are validated ones (see ``simulate``)."""
     keys = {**RUN_KEYS, **(keys or {})}
     check_steps(cases, duration, history_interval, keys=keys, label=label)
+    if fatigue and any(case.tether.tension_model == "setdown" for case in cases):
+        raise ParameterError(
+            "tether.tension_model",
+            "setdown",
+            "'constant' when fatigue cycles are counted (the counts take the force per tether as the constant tension times the slope)",
+        )
     size = run_size(cases, models, duration, history_interval, snapshot_times, history, spectral_interval, memory_budget, fatigue)
     if available == "system":
         available = available_memory()
