@@ -100,9 +100,10 @@ def test_numpy_engine_refuses_mixed_grids():
 
 
 def test_kernels_stay_in_bounds_under_taichi_debug_mode():
-    """Mixed grids, element counts, models and snapshots with bounds checking on; the results
-    must equal the unchecked run's."""
-    script = textwrap.dedent(
+    """Mixed grids, element counts, models and snapshots with bounds checking on, and the tether
+    loads and set-down (random and regular seas, from one wave point above the cut-off to all);
+    the results must equal the unchecked run's."""
+    script = LOADED_CASES + textwrap.dedent(
         """
         import dataclasses, numpy as np, tlp_ti
         from tlp_ti.physics.platform import simiu_carasso_1985
@@ -112,6 +113,12 @@ def test_kernels_stay_in_bounds_under_taichi_debug_mode():
         ds = tlp_ti.simulate(cases, duration=5.0, models=["curved", "straight", "prescribed"],
                              snapshot_times=[0.0, 2.5, 5.0])
         np.save("out.npy", ds.surge.values)
+        # alone, the first case's batch has a single tether point above the cut-off (and finds
+        # the fields of a batch without any)
+        alone = tlp_ti.simulate(LOADED[:1], duration=5.0, models=["curved"])
+        np.save("alone.npy", alone.top_slope.values)
+        loaded = tlp_ti.simulate(LOADED, duration=5.0, models=["curved", "straight", "prescribed"], snapshot_times=[5.0])
+        np.save("loaded.npy", loaded.top_slope.values)
         """
     )
     import os
@@ -121,12 +128,34 @@ def test_kernels_stay_in_bounds_under_taichi_debug_mode():
         environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
         subprocess.run([sys.executable, "-c", script], cwd=folder, check=True, timeout=300, env=environment)
         checked = np.load(os.path.join(folder, "out.npy"))
+        checked_loaded = np.load(os.path.join(folder, "loaded.npy"))
+        checked_alone = np.load(os.path.join(folder, "alone.npy"))
     cases = [
         tlp_ti.paper_case(**{"tether.length": 300.0, "solver.nodes": 7}),
         tlp_ti.paper_case(**{"platform.slices_per_column": 2, "solver.nodes": 13}),
     ]
     ds = tlp_ti.simulate(cases, duration=5.0, models=["curved", "straight", "prescribed"], snapshot_times=[0.0, 2.5, 5.0])
     np.testing.assert_array_equal(checked, ds.surge.values)
+    namespace = {}
+    exec(LOADED_CASES, namespace)
+    loaded = tlp_ti.simulate(namespace["LOADED"], duration=5.0, models=["curved", "straight", "prescribed"], snapshot_times=[5.0])
+    np.testing.assert_array_equal(checked_loaded, loaded.top_slope.values)
+    assert int(loaded.tether_first_wave_point.isel(case=0)) == namespace["LOADED"][0].segments
+    np.testing.assert_array_equal(checked_alone, loaded.top_slope.isel(case=[0], model=[0]).values)
+
+
+LOADED_CASES = textwrap.dedent(
+    """
+    import tlp_ti
+    _deep = {"current.profile": [[0.0, 1.5], [1000.0, 0.2]], "solver.nodes": 9}
+    LOADED = [
+        tlp_ti.paper_case(**_deep, **{"tether.loading": "current+waves", "sea.spectrum": "jonswap", "tether.wave_cutoff": 0.999}),
+        tlp_ti.paper_case(**{**_deep, "tether.loading": "current+waves", "sea.spectrum": "jonswap", "solver.nodes": 12}),
+        tlp_ti.paper_case(**_deep, **{"tether.loading": "current+waves", "tether.tension_model": "setdown"}),
+        tlp_ti.paper_case(**_deep, **{"tether.loading": "current"}),
+    ]
+    """
+)
 
 
 def test_results_do_not_depend_on_where_a_run_is_cut_into_launches(monkeypatch):

@@ -57,6 +57,8 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         "wave_series": 1,
         "wave_points": 2,
         "node_points": 1,
+        # grid points of the tether-point window: the wave window's once a batch has the record
+        "node_window": 1,
         # cycle counting: the fields are a single value each while no batch has asked for it
         "reversals": 1,
         "residue": 1,
@@ -71,6 +73,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         needed["wave_series"] = max(table.shape[0] for table in random_tables)
         if packed.node_record is not None:
             needed["node_points"] = packed.node_record.shape[3]
+            needed["node_window"] = MIN_WAVE_POINTS
         # a window of a few grid points is enough to run; launch_plan shortens launches to fit it
         needed["wave_points"] = MIN_WAVE_POINTS
     current = _buffers.get("fields")
@@ -91,8 +94,11 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         # Room for a whole launch of samples of this batch's sea, within a memory budget.
         finest = min(c.sea.wave_grid_step for c in packed.cases if c.sea.is_random)
         whole_launch = int(math.ceil(chunk * packed.history_interval / finest)) + 3
-        affordable = WAVE_BUFFER_BYTES // (rows * (sizes["wave_series"] + layout.NODE_SERIES * sizes["node_points"]) * 8)
+        node_series = layout.NODE_SERIES * sizes["node_points"] if sizes["node_window"] > 1 else 0
+        affordable = WAVE_BUFFER_BYTES // (rows * (sizes["wave_series"] + node_series) * 8)
         sizes["wave_points"] = int(max(sizes["wave_points"], min(whole_launch, affordable)))
+        if sizes["node_window"] > 1:
+            sizes["node_window"] = sizes["wave_points"]
     if cycles is not None:
         affordable = max(1, REVERSAL_BUFFER_BYTES // (rows * steps_per_sample * 8))
         sizes["reversals"] = int(max(sizes["reversals"], steps_per_sample * min(chunk, affordable) + 2))
@@ -109,7 +115,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         "samples": (ti_float, (rows, chunk, layout.N_OUTPUT)),
         "snapshots": (ti_float, (rows, sizes["snapshots"], sizes["points"])),
         "wave": (ti_float, (rows, sizes["wave_series"], sizes["wave_points"])),
-        "node_table": (ti_float, (rows, sizes["wave_points"] if sizes["node_points"] > 1 else 1, layout.NODE_SERIES, sizes["node_points"])),
+        "node_table": (ti_float, (rows, sizes["node_window"], layout.NODE_SERIES, sizes["node_points"])),
         "wave_origin": (ti.i32, (rows,)),
         "reversals": (ti_float, (rows, sizes["reversals"])),
         "reversal_count": (ti.i32, (rows,)),
