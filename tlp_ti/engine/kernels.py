@@ -156,19 +156,32 @@ def advance_phase(row_float: ti.template(), row, cos_phase, sin_phase, t_next, s
 
 
 @ti.func
-def table_weights(row_float: ti.template(), wave_origin: ti.template(), row, t, wave_ramp):
-    """The wave table's grid point before t and the cubic Hermite weights at t (times the ramp)."""
+def table_position(row_float: ti.template(), wave_origin: ti.template(), row, t):
+    """The wave table's grid point before t (in the window), the fraction s of its interval at t,
+    and the grid step."""
     grid_step = row_float[row, F_WAVE_GRID_STEP]
     position = t / grid_step - wave_origin[row]
     point = ti.cast(ti.floor(position), ti.i32)
-    s = position - point
+    return point, position - point, grid_step
+
+
+@ti.func
+def table_weights(row_float: ti.template(), wave_origin: ti.template(), row, t, wave_ramp):
+    """The wave table's grid point before t and the cubic Hermite weights at t (times the ramp)."""
+    point, s, grid_step = table_position(row_float, wave_origin, row, t)
+    h00, h10, h01, h11 = hermite_weights(s, grid_step, wave_ramp)
+    return point, h00, h10, h01, h11
+
+
+@ti.func
+def hermite_weights(s, grid_step, wave_ramp):
     s2 = s * s
     s3 = s2 * s
     h00 = (2.0 * s3 - 3.0 * s2 + 1.0) * wave_ramp
     h10 = (s3 - 2.0 * s2 + s) * grid_step * wave_ramp
     h01 = (3.0 * s2 - 2.0 * s3) * wave_ramp
     h11 = (s3 - s2) * grid_step * wave_ramp
-    return point, h00, h10, h01, h11
+    return h00, h10, h01, h11
 
 
 @ti.func
@@ -419,8 +432,9 @@ def flow_context(row_float: ti.template(), row_int: ti.template(), wave_origin: 
     point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
     if row_int[row, I_LOADING] != LOAD_NONE and row_int[row, I_FIRST_WAVE_NODE] <= row_int[row, I_NODES]:
         if row_int[row, I_WAVE_TABLE] != 0:
-            point, h00, h10, h01, h11 = table_weights(row_float, wave_origin, row, t, wave_ramp)
-            d00, d10, d01, d11 = table_rate_weights(row_float, wave_origin, row, t, wave_ramp)
+            point, fraction, grid_step = table_position(row_float, wave_origin, row, t)
+            h00, h10, h01, h11 = hermite_weights(fraction, grid_step, wave_ramp)
+            d00, d10, d01, d11 = hermite_rate_weights(fraction, grid_step, wave_ramp)
         else:
             cw = wave_ramp * cos_phase
             sw = row_float[row, F_WAVE_FREQUENCY] * wave_ramp * sin_phase
@@ -441,12 +455,9 @@ def table_flow(node_table: ti.template(), row, k, point, h00, h10, h01, h11, d00
 
 
 @ti.func
-def table_rate_weights(row_float: ti.template(), wave_origin: ti.template(), row, t, wave_ramp):
-    """The time derivatives of the cubic Hermite weights at t (times the ramp, whose own rate is
-    left out: it only starts the sea gently)."""
-    grid_step = row_float[row, F_WAVE_GRID_STEP]
-    position = t / grid_step - wave_origin[row]
-    s = position - ti.floor(position)
+def hermite_rate_weights(s, grid_step, wave_ramp):
+    """The time derivatives of the cubic Hermite weights at the fraction s (times the ramp, whose
+    own rate is left out: it only starts the sea gently)."""
     return (
         6.0 * (s * s - s) / grid_step * wave_ramp,
         (3.0 * s * s - 4.0 * s + 1.0) * wave_ramp,
