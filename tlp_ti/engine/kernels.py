@@ -376,6 +376,24 @@ def shape_diagnostics(y: ti.template(), snapshots: ti.template(), row, nodes, sl
 
 
 @ti.func
+def drag_root(r, four_b):
+    """The mid-step velocity w of w + b |w| w = r: 2 r / (1 + sqrt(1 + 4 b |r|))."""
+    return 2.0 * r / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(r)))
+
+
+@ti.func
+def flow_point_step(y: ti.template(), v: ti.template(), row, j, half_laplacian, four_b, flow, push):
+    """A loaded interior point's step: the mid-step velocity in the flow ``flow`` (drag on the
+    relative velocity, the root for the shifted unknown w - flow) with ``push`` (the wave
+    inertia's share) added; v^{n+1/2} stored, the mid-step velocity returned."""
+    old_velocity = v[row, j]
+    rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + push
+    mid_velocity = flow + drag_root(rhs - flow, four_b)
+    v[row, j] = 2.0 * mid_velocity - old_velocity
+    return mid_velocity
+
+
+@ti.func
 def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
     """One leapfrog step of the tether's interior nodes: y^n -> y^{n+1}, v^{n-1/2} -> v^{n+1/2}.
 
@@ -391,7 +409,7 @@ def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), r
     for j in range(1, nodes):
         old_velocity = v[row, j]
         rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1])
-        mid_velocity = 2.0 * rhs / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(rhs)))
+        mid_velocity = drag_root(rhs, four_b)
         v[row, j] = 2.0 * mid_velocity - old_velocity
         if ti.static(diagnostics):
             kinetic += mid_velocity * mid_velocity
@@ -496,11 +514,7 @@ def loaded_sweep(
         potential = shape_diagnostics(y, snapshots, row, nodes, slot)
     split = ti.max(1, ti.min(row_int[row, I_FIRST_WAVE_NODE], nodes))
     for j in range(1, split):
-        old_velocity = v[row, j]
-        rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1])
-        relative = rhs - node_current[row, j]
-        mid_velocity = node_current[row, j] + 2.0 * relative / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(relative)))
-        v[row, j] = 2.0 * mid_velocity - old_velocity
+        mid_velocity = flow_point_step(y, v, row, j, half_laplacian, four_b, node_current[row, j], 0.0)
         if ti.static(diagnostics):
             kinetic += mid_velocity * mid_velocity
     # Points split .. N - 1 have waves (split >= I_FIRST_WAVE_NODE); one loop per kind of sea,
@@ -509,23 +523,13 @@ def loaded_sweep(
         first = row_int[row, I_FIRST_WAVE_NODE]
         for j in range(split, nodes):
             velocity, acceleration = table_flow(node_table, row, j - first, point, h00, h10, h01, h11, d00, d10, d01, d11)
-            shift = node_current[row, j] + velocity
-            old_velocity = v[row, j]
-            rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + inertia_step * acceleration
-            relative = rhs - shift
-            mid_velocity = shift + 2.0 * relative / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(relative)))
-            v[row, j] = 2.0 * mid_velocity - old_velocity
+            mid_velocity = flow_point_step(y, v, row, j, half_laplacian, four_b, node_current[row, j] + velocity, inertia_step * acceleration)
             if ti.static(diagnostics):
                 kinetic += mid_velocity * mid_velocity
     else:
         for j in range(split, nodes):
             amplitude = node_wave[row, j]
-            shift = node_current[row, j] + amplitude * cw
-            old_velocity = v[row, j]
-            rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + inertia_step * (amplitude * sw)
-            relative = rhs - shift
-            mid_velocity = shift + 2.0 * relative / (1.0 + ti.sqrt(1.0 + four_b * ti.abs(relative)))
-            v[row, j] = 2.0 * mid_velocity - old_velocity
+            mid_velocity = flow_point_step(y, v, row, j, half_laplacian, four_b, node_current[row, j] + amplitude * cw, inertia_step * (amplitude * sw))
             if ti.static(diagnostics):
                 kinetic += mid_velocity * mid_velocity
     below_top = y[row, nodes - 1]
