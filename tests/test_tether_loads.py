@@ -474,3 +474,19 @@ def test_fatigue_counting_with_the_set_down_is_refused_before_anything_is_writte
     err = capsys.readouterr().err
     assert "tether.tension_model: must be 'constant' when fatigue cycles are counted" in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_loaded_case_gives_the_same_numbers_alone_or_in_a_mixed_batch():
+    """Batch composition changes the fields' and the tether-point record's sizes (other grids,
+    cut-offs, loadings, a set-down row beside a constant one), never a case's numbers."""
+    deep = {"current.profile": [[0.0, 1.5], [1000.0, 0.2]], "sea.spectrum": "jonswap"}
+    target = tlp_ti.paper_case(**deep, **{"tether.loading": "current+waves", "solver.nodes": 20})
+    others = [
+        tlp_ti.paper_case(**deep, **{"tether.loading": "current+waves", "solver.nodes": 33, "tether.wave_cutoff": 1e-6, "sea.realization": 4}),
+        tlp_ti.paper_case(**{"tether.tension_model": "setdown", "solver.nodes": 12}),
+        tlp_ti.paper_case(**{"solver.nodes": 15}),
+    ]
+    alone = tlp_ti.simulate([target], duration=30.0, history_interval=0.5)
+    mixed = tlp_ti.simulate([others[0], target, *others[1:]], duration=30.0, history_interval=0.5)
+    for name in ("surge", "top_slope", "restoring_force", "hydrodynamic_force"):
+        assert np.array_equal(alone[name].isel(case=0).values, mixed[name].isel(case=1).values), name
