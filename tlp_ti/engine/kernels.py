@@ -68,7 +68,6 @@ from .layout import (
     F_LAPLACIAN_PER_TENSION,
     I_MODEL,
     I_NODES,
-    I_ELEMENTS,
     I_STEPS_PER_SAMPLE,
     I_WAVE_TABLE,
     I_LOADING,
@@ -95,6 +94,9 @@ from .layout import (
     O_SURGE_VELOCITY,
     O_TENSION,
     SLOPE_DIVERGENCE_LIMIT,
+    SWEEP_LANES,
+    N_ROW_FLOAT,
+    N_ROW_INT,
 )
 
 
@@ -104,6 +106,11 @@ class LaunchConfig:
     # Rows per scheduling block: small blocks balance cheap (straight) and dear (curved) rows on the
     # CPU; on a GPU a block is a group of threads and must be larger.
     block_dim = 4
+
+
+# The tether fields, a tuple passed to the kernels: the shape y at even and at odd time levels
+# (y^n in one, y^{n+1} written to the other) and a recording step's mid-step velocities.
+SHAPE_EVEN, SHAPE_ODD, MID_VELOCITIES = 0, 1, 2
 
 
 @ti.func
@@ -118,16 +125,16 @@ def ramp(t, duration):
 
 
 @ti.func
-def prescribed_surge(row_float: ti.template(), row, t):
-    return row_float[row, F_MOTION_MEAN] + row_float[row, F_MOTION_AMPLITUDE] * ramp(
-        t, row_float[row, F_MOTION_RAMP]
-    ) * ti.sin(row_float[row, F_MOTION_FREQUENCY] * t)
+def prescribed_surge(constants: ti.template(), t):
+    return constants[F_MOTION_MEAN] + constants[F_MOTION_AMPLITUDE] * ramp(
+        t, constants[F_MOTION_RAMP]
+    ) * ti.sin(constants[F_MOTION_FREQUENCY] * t)
 
 
 @ti.func
-def wave_phase(row_float: ti.template(), row, t, surge):
+def wave_phase(constants: ti.template(), t, surge):
     """cos and sin of the wave phase k Y - w t at the platform's reference point."""
-    phase = row_float[row, F_WAVE_NUMBER] * surge - row_float[row, F_WAVE_FREQUENCY] * t
+    phase = constants[F_WAVE_NUMBER] * surge - constants[F_WAVE_FREQUENCY] * t
     return ti.cos(phase), ti.sin(phase)
 
 
@@ -137,11 +144,11 @@ ROTATION_LIMIT = 0.1
 
 
 @ti.func
-def advance_phase(row_float: ti.template(), row, cos_phase, sin_phase, t_next, surge, surge_next):
+def advance_phase(constants: ti.template(), cos_phase, sin_phase, t_next, surge, surge_next):
     """cos and sin of the wave phase one step on, by rotating the current ones through the
     increment d = k (Y^{n+1} - Y^n) - w dt. A libm sin/cos pair costs as much as a quarter of a
     60-node tether sweep; the Taylor series of cos d and sin d costs a tenth of that."""
-    increment = row_float[row, F_WAVE_NUMBER] * (surge_next - surge) - row_float[row, F_WAVE_FREQUENCY] * row_float[row, F_DT]
+    increment = constants[F_WAVE_NUMBER] * (surge_next - surge) - constants[F_WAVE_FREQUENCY] * constants[F_DT]
     new_cos = 0.0
     new_sin = 0.0
     if ti.abs(increment) < ROTATION_LIMIT:
@@ -151,24 +158,24 @@ def advance_phase(row_float: ti.template(), row, cos_phase, sin_phase, t_next, s
         new_cos = cos_phase * cos_d - sin_phase * sin_d
         new_sin = sin_phase * cos_d + cos_phase * sin_d
     else:
-        new_cos, new_sin = wave_phase(row_float, row, t_next, surge_next)
+        new_cos, new_sin = wave_phase(constants, t_next, surge_next)
     return new_cos, new_sin
 
 
 @ti.func
-def table_position(row_float: ti.template(), wave_origin: ti.template(), row, t):
+def table_position(constants: ti.template(), wave_origin: ti.template(), row, t):
     """The wave table's grid point before t (in the window), the fraction s of its interval at t,
     and the grid step."""
-    grid_step = row_float[row, F_WAVE_GRID_STEP]
+    grid_step = constants[F_WAVE_GRID_STEP]
     position = t / grid_step - wave_origin[row]
     point = ti.cast(ti.floor(position), ti.i32)
     return point, position - point, grid_step
 
 
 @ti.func
-def table_weights(row_float: ti.template(), wave_origin: ti.template(), row, t, wave_ramp):
+def table_weights(constants: ti.template(), wave_origin: ti.template(), row, t, wave_ramp):
     """The wave table's grid point before t and the cubic Hermite weights at t (times the ramp)."""
-    point, s, grid_step = table_position(row_float, wave_origin, row, t)
+    point, s, grid_step = table_position(constants, wave_origin, row, t)
     h00, h10, h01, h11 = hermite_weights(s, grid_step, wave_ramp)
     return point, h00, h10, h01, h11
 
@@ -185,73 +192,61 @@ def hermite_weights(s, grid_step, wave_ramp):
 
 
 @ti.func
-def morison(row_float: ti.template(), row_int: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, n_elements, t, cos_phase, sin_phase, velocity):
+def pair_drag(elements: ti.template(), row, pair, wave_pair, velocity, drag_pair, slope_pair):
+    """A pair of hull elements' drag on the relative velocity, added to the running sums."""
+    relative = elements[row, pair, E_CURRENT] + wave_pair - velocity
+    magnitude = elements[row, pair, E_DRAG] * ti.abs(relative)
+    return drag_pair + magnitude * relative, slope_pair - 2.0 * magnitude
+
+
+@ti.func
+def morison(constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, t, cos_phase, sin_phase, velocity):
     """Wave inertia and platform drag at time t, with the drag's derivative in the platform velocity.
 
     Regular wave: from ``cos_phase``, ``sin_phase`` of the wave phase k Y - w t. Random sea: cubic
     Hermite interpolation of the wave table. Returns (inertia force, drag force, d drag / d velocity)."""
-    wave_ramp = ramp(t, row_float[row, F_WAVE_RAMP])
-    tabled = row_int[row, I_WAVE_TABLE] != 0
+    wave_ramp = ramp(t, constants[F_WAVE_RAMP])
     inertia = 0.0
-    point = 0
-    h00 = 0.0
-    h10 = 0.0
-    h01 = 0.0
-    h11 = 0.0
-    if tabled:
-        point, h00, h10, h01, h11 = table_weights(row_float, wave_origin, row, t, wave_ramp)
-        inertia = (
-            h00 * wave[row, W_INERTIA, point]
-            + h10 * wave[row, W_INERTIA_RATE, point]
-            + h01 * wave[row, W_INERTIA, point + 1]
-            + h11 * wave[row, W_INERTIA_RATE, point + 1]
-        )
-    else:
-        cos_phase *= wave_ramp
-        sin_phase *= wave_ramp
-        inertia = row_float[row, F_INERTIA_COS] * cos_phase + row_float[row, F_INERTIA_SIN] * sin_phase
     # Two partial sums per quantity (elements come in pairs, zero-padded): the per-step platform
-    # update is a chain of dependent operations, and one running sum would make it longer.
-    drag_even = 0.0
-    drag_odd = 0.0
-    slope_even = 0.0
-    slope_odd = 0.0
-    for pair in range((n_elements + 1) // 2):
-        e = 2 * pair
-        wave_even = 0.0
-        wave_odd = 0.0
-        if tabled:
-            u = W_FIRST_ELEMENT + 2 * e
-            wave_even = (
-                h00 * wave[row, u, point] + h10 * wave[row, u + 1, point] + h01 * wave[row, u, point + 1] + h11 * wave[row, u + 1, point + 1]
-            )
-            wave_odd = (
-                h00 * wave[row, u + 2, point]
-                + h10 * wave[row, u + 3, point]
-                + h01 * wave[row, u + 2, point + 1]
-                + h11 * wave[row, u + 3, point + 1]
-            )
-        else:
-            wave_even = elements[row, e, E_WAVE_COS] * cos_phase - elements[row, e, E_WAVE_SIN] * sin_phase
-            wave_odd = elements[row, e + 1, E_WAVE_COS] * cos_phase - elements[row, e + 1, E_WAVE_SIN] * sin_phase
-        relative_even = elements[row, e, E_CURRENT] + wave_even - velocity
-        relative_odd = elements[row, e + 1, E_CURRENT] + wave_odd - velocity
-        magnitude_even = elements[row, e, E_DRAG] * ti.abs(relative_even)
-        magnitude_odd = elements[row, e + 1, E_DRAG] * ti.abs(relative_odd)
-        drag_even += magnitude_even * relative_even
-        drag_odd += magnitude_odd * relative_odd
-        slope_even -= 2.0 * magnitude_even
-        slope_odd -= 2.0 * magnitude_odd
-    drag = drag_even + drag_odd
-    drag_slope = slope_even + slope_odd
+    # update is a chain of dependent operations, and one running sum would make it longer. The
+    # loops run over the field's capacity (a compile-time bound); padding pairs add exact zeros.
+    drag_pair = ti.Vector([0.0, 0.0])
+    slope_pair = ti.Vector([0.0, 0.0])
+    if codes[I_WAVE_TABLE] != 0:
+        point, h00, h10, h01, h11 = table_weights(constants, wave_origin, row, t, wave_ramp)
+        inertia = (
+            h00 * wave[row, point, W_INERTIA]
+            + h10 * wave[row, point, W_INERTIA_RATE]
+            + h01 * wave[row, point + 1, W_INERTIA]
+            + h11 * wave[row, point + 1, W_INERTIA_RATE]
+        )
+        for pair in range(elements.shape[1]):
+            u = W_FIRST_ELEMENT + 4 * pair
+            wave_pair = ti.Vector([
+                h00 * wave[row, point, u] + h10 * wave[row, point, u + 1] + h01 * wave[row, point + 1, u] + h11 * wave[row, point + 1, u + 1],
+                h00 * wave[row, point, u + 2] + h10 * wave[row, point, u + 3] + h01 * wave[row, point + 1, u + 2] + h11 * wave[row, point + 1, u + 3],
+            ])
+            drag_pair, slope_pair = pair_drag(elements, row, pair, wave_pair, velocity, drag_pair, slope_pair)
+    else:
+        if wave_ramp < 1.0:  # after the fade-in the ramp is exactly 1: no multiplication on the chain
+            cos_phase *= wave_ramp
+            sin_phase *= wave_ramp
+        inertia = constants[F_INERTIA_COS] * cos_phase + constants[F_INERTIA_SIN] * sin_phase
+        for pair in range(elements.shape[1]):
+            wave_pair = elements[row, pair, E_WAVE_COS] * cos_phase - elements[row, pair, E_WAVE_SIN] * sin_phase
+            drag_pair, slope_pair = pair_drag(elements, row, pair, wave_pair, velocity, drag_pair, slope_pair)
+    drag = drag_pair[0] + drag_pair[1]
+    drag_slope = slope_pair[0] + slope_pair[1]
     return inertia, drag, drag_slope
 
 
 @ti.kernel
 def load_wave_window(values: ti.types.ndarray(), origins: ti.types.ndarray(), wave: ti.template(), wave_origin: ti.template()):
-    """Copy the batch's rows of the next launch's wave-table window into the fields."""
+    """Copy the batch's rows of the next launch's wave-table window into the fields: values
+    [row, series, point], the field [row, point, series] (a grid point's series side by side, so
+    that the platform step reads them at fixed offsets)."""
     for row, series, point in ti.ndrange(values.shape[0], values.shape[1], values.shape[2]):
-        wave[row, series, point] = values[row, series, point]
+        wave[row, point, series] = values[row, series, point]
         if series == 0 and point == 0:
             wave_origin[row] = origins[row]
 
@@ -283,7 +278,7 @@ def initialise(
     row_float: ti.template(),
     row_int: ti.template(),
     elements: ti.template(),
-    y: ti.template(),
+    tether: ti.template(),
     v: ti.template(),
     platform_state: ti.template(),
     wave: ti.template(),
@@ -301,60 +296,63 @@ def initialise(
     for row in range(row_float.shape[0]):
         if row >= n_rows:
             continue
-        model = row_int[row, I_MODEL]
-        nodes = row_int[row, I_NODES]
-        dt = row_float[row, F_DT]
-        dz = row_float[row, F_DZ]
-        mass = row_float[row, F_MASS]
-        drag = row_float[row, F_DRAG]
+        # the row's constants, loaded once: fields may alias, so LLVM cannot keep them out of the step loop
+        constants = ti.Vector([row_float[row, column] for column in ti.static(range(N_ROW_FLOAT))])
+        codes = ti.Vector([row_int[row, column] for column in ti.static(range(N_ROW_INT))])
+        model = codes[I_MODEL]
+        nodes = codes[I_NODES]
+        dt = constants[F_DT]
+        dz = constants[F_DZ]
+        mass = constants[F_MASS]
+        drag = constants[F_DRAG]
         if model == PRESCRIBED:
-            surge = prescribed_surge(row_float, row, 0.0)
-            before = prescribed_surge(row_float, row, -dt)
+            surge = prescribed_surge(constants, 0.0)
+            before = prescribed_surge(constants, -dt)
             platform_state[row, P_SURGE] = surge
             platform_state[row, P_VELOCITY] = (surge - before) / dt
-            platform_state[row, P_PREVIOUS_VELOCITY] = (before - prescribed_surge(row_float, row, -2.0 * dt)) / dt
-            y[row, nodes] = surge
+            platform_state[row, P_PREVIOUS_VELOCITY] = (before - prescribed_surge(constants, -2.0 * dt)) / dt
+            tether[SHAPE_EVEN][row, nodes] = surge
         surge = platform_state[row, P_SURGE]
-        tension, unused_laplacian, unused_top_stiffness, straight_stiffness = tension_state(row_float, row_int, row, surge, setdown)
-        cos_phase, sin_phase = wave_phase(row_float, row, 0.0, surge)
+        tension, unused_laplacian, unused_top_stiffness, straight_stiffness = tension_state(constants, codes, row, surge, setdown)
+        cos_phase, sin_phase = wave_phase(constants, 0.0, surge)
         point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
         is_loaded = 0
         if ti.static(loaded):
-            if row_int[row, I_LOADING] != LOAD_NONE:
+            if codes[I_LOADING] != LOAD_NONE:
                 is_loaded = 1
-                point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(row_float, row_int, wave_origin, row, 0.0, cos_phase, sin_phase)
+                point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(constants, codes, wave_origin, row, 0.0, cos_phase, sin_phase)
         if model != STRAIGHT:
             for j in range(1, nodes):
-                curvature = (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) / (dz * dz)
+                curvature = (tether[SHAPE_EVEN][row, j - 1] - 2.0 * tether[SHAPE_EVEN][row, j] + tether[SHAPE_EVEN][row, j + 1]) / (dz * dz)
                 velocity = v[row, j]
                 load = -drag * ti.abs(velocity) * velocity
                 if ti.static(loaded):
                     if is_loaded != 0:
-                        shift, wave_acceleration = point_flow(row_int, node_current, node_wave, node_table, row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
-                        load = drag * ti.abs(shift - velocity) * (shift - velocity) + row_float[row, F_FLUID_INERTIA] * wave_acceleration
+                        shift, wave_acceleration = point_flow(codes, node_current, node_wave, node_table, row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
+                        load = drag * ti.abs(shift - velocity) * (shift - velocity) + constants[F_FLUID_INERTIA] * wave_acceleration
                 acceleration = (tension * curvature + load) / mass
                 v[row, j] = velocity - 0.5 * dt * acceleration
         if model != PRESCRIBED:
             velocity = platform_state[row, P_VELOCITY]
             inertia, platform_drag, unused_slope = morison(
-                row_float, row_int, elements, wave, wave_origin, row, row_int[row, I_ELEMENTS], 0.0, cos_phase, sin_phase, velocity
+                constants, codes, elements, wave, wave_origin, row, 0.0, cos_phase, sin_phase, velocity
             )
             force = inertia + platform_drag
-            dynamic_mass = row_float[row, F_PLATFORM_MASS]
+            dynamic_mass = constants[F_PLATFORM_MASS]
             if model == CURVED:
-                force -= row_float[row, F_COUNT] * tension * (surge - y[row, nodes - 1]) / dz
+                force -= constants[F_COUNT] * tension * (surge - tether[SHAPE_EVEN][row, nodes - 1]) / dz
                 if is_loaded != 0:
-                    top_shift, top_acceleration = point_flow(row_int, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
+                    top_shift, top_acceleration = point_flow(codes, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
                     relative = top_shift - velocity
-                    force += row_float[row, F_TOP_DRAG] * ti.abs(relative) * relative + row_float[row, F_TOP_FLUID_INERTIA] * top_acceleration
+                    force += constants[F_TOP_DRAG] * ti.abs(relative) * relative + constants[F_TOP_FLUID_INERTIA] * top_acceleration
                 else:
-                    force -= row_float[row, F_TOP_DRAG] * ti.abs(velocity) * velocity
-                dynamic_mass += row_float[row, F_TOP_MASS]
+                    force -= constants[F_TOP_DRAG] * ti.abs(velocity) * velocity
+                dynamic_mass += constants[F_TOP_MASS]
             else:
                 force -= straight_stiffness * surge
                 if is_loaded != 0:
-                    force += row_float[row, F_COUNT] / row_float[row, F_LENGTH] * straight_load(
-                        row_float, row_int, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw
+                    force += constants[F_COUNT] / constants[F_LENGTH] * straight_load(
+                        constants, codes, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw
                     )
             acceleration = force / dynamic_mass
             platform_state[row, P_VELOCITY] = velocity - 0.5 * dt * acceleration
@@ -362,16 +360,16 @@ def initialise(
 
 
 @ti.func
-def shape_diagnostics(y: ti.template(), snapshots: ti.template(), row, nodes, slot):
+def shape_diagnostics(shape: ti.template(), snapshots: ti.template(), row, nodes, slot):
     """The sum of the squared segment stretches of the shape y^n, which goes to snapshot ``slot``
     too (if >= 0)."""
     potential = 0.0
     for j in range(1, nodes + 1):
-        stretch = y[row, j] - y[row, j - 1]
+        stretch = shape[row, j] - shape[row, j - 1]
         potential += stretch * stretch
     if slot >= 0:
         for j in range(1, nodes):
-            snapshots[row, slot, j] = y[row, j]
+            snapshots[row, slot, j] = shape[row, j]
     return potential
 
 
@@ -382,41 +380,54 @@ def drag_root(r, four_b):
 
 
 @ti.func
-def flow_point_step(y: ti.template(), v: ti.template(), row, j, half_laplacian, four_b, flow, push):
+def flow_point_step(shape: ti.template(), next_shape: ti.template(), v: ti.template(), row, j, dt, half_laplacian, four_b, flow, push):
     """A loaded interior point's step: the mid-step velocity in the flow ``flow`` (drag on the
     relative velocity, the root for the shifted unknown w - flow) with ``push`` (the wave
-    inertia's share) added; v^{n+1/2} stored, the mid-step velocity returned."""
+    inertia's share) added; v^{n+1/2} and y^{n+1} stored, the mid-step velocity returned."""
     old_velocity = v[row, j]
-    rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1]) + push
+    old_position = shape[row, j]
+    rhs = old_velocity + half_laplacian * (shape[row, j - 1] - 2.0 * old_position + shape[row, j + 1]) + push
     mid_velocity = flow + drag_root(rhs - flow, four_b)
-    v[row, j] = 2.0 * mid_velocity - old_velocity
+    new_velocity = 2.0 * mid_velocity - old_velocity
+    v[row, j] = new_velocity
+    next_shape[row, j] = old_position + dt * new_velocity
     return mid_velocity
 
 
 @ti.func
-def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
-    """One leapfrog step of the tether's interior nodes: y^n -> y^{n+1}, v^{n-1/2} -> v^{n+1/2}.
+def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template(), mid_velocities: ti.template(), snapshots: ti.template(), row, nodes, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
+    """One leapfrog step of the tether's interior nodes: y^n (``shape``) -> y^{n+1}
+    (``next_shape``), v^{n-1/2} -> v^{n+1/2}.
 
-    Two passes (velocities from the old shape, then the shape) rather than one sweep with the
-    old neighbours kept in registers: the passes have no loop-carried dependence, so LLVM
-    vectorises them (1.5x on the CPU). Returns y^n_{N-1} and, when ``diagnostics`` (a
-    compile-time switch, on only in recording steps), the sums of squared mid-step velocities and
-    of squared segment stretches; it then also stores the shape in snapshot ``slot`` (if >= 0)."""
+    One pass with no loop-carried dependence, which LLVM vectorises; y^{n+1} goes to another
+    field than y^n, so that the next step's shifted loads of the shape do not wait for this
+    step's stores. Returns, when ``diagnostics`` (a compile-time switch, on only in recording
+    steps), the sums of squared mid-step velocities and of squared segment stretches; it then
+    also stores the shape in snapshot ``slot`` (if >= 0). The mid-step velocities are summed in a
+    second loop (a sum inside the pass would keep it from being vectorised)."""
     kinetic = 0.0
     potential = 0.0
     if ti.static(diagnostics):
-        potential = shape_diagnostics(y, snapshots, row, nodes, slot)
-    for j in range(1, nodes):
+        potential = shape_diagnostics(shape, snapshots, row, nodes, slot)
+    # The pass runs on to a whole number of SWEEP_LANES-wide vectors, over up to SWEEP_LANES - 1
+    # ghost points above the top: no scalar remainder. Ghost point N's new position is replaced
+    # by the platform's after the step; the points above it move as a short string between the
+    # platform and the last ghost point, which stays at rest; nothing reads them.
+    end = 1 + (nodes - 1 + SWEEP_LANES - 1) // SWEEP_LANES * SWEEP_LANES
+    for j in range(1, end):
         old_velocity = v[row, j]
-        rhs = old_velocity + half_laplacian * (y[row, j - 1] - 2.0 * y[row, j] + y[row, j + 1])
+        old_position = shape[row, j]
+        rhs = old_velocity + half_laplacian * (shape[row, j - 1] - 2.0 * old_position + shape[row, j + 1])
         mid_velocity = drag_root(rhs, four_b)
-        v[row, j] = 2.0 * mid_velocity - old_velocity
+        new_velocity = 2.0 * mid_velocity - old_velocity
+        v[row, j] = new_velocity
+        next_shape[row, j] = old_position + dt * new_velocity
         if ti.static(diagnostics):
-            kinetic += mid_velocity * mid_velocity
-    below_top = y[row, nodes - 1]
-    for j in range(1, nodes):
-        y[row, j] = y[row, j] + dt * v[row, j]  # not +=: on a field that is an atomic add
-    return below_top, kinetic, potential
+            mid_velocities[row, j] = mid_velocity
+    if ti.static(diagnostics):
+        for j in range(1, nodes):
+            kinetic += mid_velocities[row, j] * mid_velocities[row, j]
+    return kinetic, potential
 
 
 # Tether loads (tether.loading) -------------------------------------------------------------------
@@ -427,12 +438,12 @@ def tether_sweep(y: ti.template(), v: ti.template(), snapshots: ti.template(), r
 
 
 @ti.func
-def setdown_tension(row_float: ti.template(), row, surge):
+def setdown_tension(constants: ti.template(), surge):
     """T0 + rho g A_wp s / n with the chord's set-down s = L - sqrt(L^2 - Y^2), written
     Y^2 / (L + sqrt(L^2 - Y^2)) (no cancellation at small offsets; NaN beyond |Y| = L)."""
-    length = row_float[row, F_LENGTH]
+    length = constants[F_LENGTH]
     setdown = surge * surge / (length + ti.sqrt(length * length - surge * surge))
-    return row_float[row, F_TENSION] + row_float[row, F_SETDOWN_STIFFNESS] * setdown
+    return constants[F_TENSION] + constants[F_SETDOWN_STIFFNESS] * setdown
 
 
 @ti.func
@@ -442,20 +453,20 @@ def no_flow():
 
 
 @ti.func
-def flow_context(row_float: ti.template(), row_int: ti.template(), wave_origin: ti.template(), row, t, cos_phase, sin_phase):
+def flow_context(constants: ti.template(), codes: ti.template(), wave_origin: ti.template(), row, t, cos_phase, sin_phase):
     """What every loaded point needs to evaluate the waves at time t: the table's grid point and
     Hermite weights (random sea), or the regular wave's ramp cos(phase) and omega ramp sin(phase)
     (velocity and acceleration per unit velocity amplitude)."""
-    wave_ramp = ramp(t, row_float[row, F_WAVE_RAMP])
+    wave_ramp = ramp(t, constants[F_WAVE_RAMP])
     point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
-    if row_int[row, I_LOADING] != LOAD_NONE and row_int[row, I_FIRST_WAVE_NODE] <= row_int[row, I_NODES]:
-        if row_int[row, I_WAVE_TABLE] != 0:
-            point, fraction, grid_step = table_position(row_float, wave_origin, row, t)
+    if codes[I_LOADING] != LOAD_NONE and codes[I_FIRST_WAVE_NODE] <= codes[I_NODES]:
+        if codes[I_WAVE_TABLE] != 0:
+            point, fraction, grid_step = table_position(constants, wave_origin, row, t)
             h00, h10, h01, h11 = hermite_weights(fraction, grid_step, wave_ramp)
             d00, d10, d01, d11 = hermite_rate_weights(fraction, grid_step, wave_ramp)
         else:
             cw = wave_ramp * cos_phase
-            sw = row_float[row, F_WAVE_FREQUENCY] * wave_ramp * sin_phase
+            sw = constants[F_WAVE_FREQUENCY] * wave_ramp * sin_phase
     return point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw
 
 
@@ -485,13 +496,13 @@ def hermite_rate_weights(s, grid_step, wave_ramp):
 
 
 @ti.func
-def point_flow(row_int: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw):
+def point_flow(codes: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw):
     """(flow velocity U + u, wave acceleration du/dt) at tether point j."""
     shift = node_current[row, j]
     acceleration = 0.0
-    first = row_int[row, I_FIRST_WAVE_NODE]
+    first = codes[I_FIRST_WAVE_NODE]
     if j >= first:
-        if row_int[row, I_WAVE_TABLE] != 0:
+        if codes[I_WAVE_TABLE] != 0:
             velocity, wave_acceleration = table_flow(node_table, row, j - first, point, h00, h10, h01, h11, d00, d10, d01, d11)
             shift += velocity
             acceleration = wave_acceleration
@@ -503,7 +514,7 @@ def point_flow(row_int: ti.template(), node_current: ti.template(), node_wave: t
 
 @ti.func
 def loaded_sweep(
-    row_int: ti.template(), y: ti.template(), v: ti.template(), snapshots: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(),
+    codes: ti.template(), shape: ti.template(), next_shape: ti.template(), v: ti.template(), mid_velocities: ti.template(), snapshots: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(),
     row, nodes, half_laplacian, four_b, inertia_step, dt, slot, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics: ti.template(),
 ):
     """:func:`tether_sweep` for a loaded row: the points below the wave cut-off feel the current
@@ -511,81 +522,81 @@ def loaded_sweep(
     kinetic = 0.0
     potential = 0.0
     if ti.static(diagnostics):
-        potential = shape_diagnostics(y, snapshots, row, nodes, slot)
-    split = ti.max(1, ti.min(row_int[row, I_FIRST_WAVE_NODE], nodes))
+        potential = shape_diagnostics(shape, snapshots, row, nodes, slot)
+    split = ti.max(1, ti.min(codes[I_FIRST_WAVE_NODE], nodes))
     for j in range(1, split):
-        mid_velocity = flow_point_step(y, v, row, j, half_laplacian, four_b, node_current[row, j], 0.0)
+        mid_velocity = flow_point_step(shape, next_shape, v, row, j, dt, half_laplacian, four_b, node_current[row, j], 0.0)
         if ti.static(diagnostics):
-            kinetic += mid_velocity * mid_velocity
+            mid_velocities[row, j] = mid_velocity
     # Points split .. N - 1 have waves (split >= I_FIRST_WAVE_NODE); one loop per kind of sea,
     # without branches inside.
-    if row_int[row, I_WAVE_TABLE] != 0:
-        first = row_int[row, I_FIRST_WAVE_NODE]
+    if codes[I_WAVE_TABLE] != 0:
+        first = codes[I_FIRST_WAVE_NODE]
         for j in range(split, nodes):
             velocity, acceleration = table_flow(node_table, row, j - first, point, h00, h10, h01, h11, d00, d10, d01, d11)
-            mid_velocity = flow_point_step(y, v, row, j, half_laplacian, four_b, node_current[row, j] + velocity, inertia_step * acceleration)
+            mid_velocity = flow_point_step(shape, next_shape, v, row, j, dt, half_laplacian, four_b, node_current[row, j] + velocity, inertia_step * acceleration)
             if ti.static(diagnostics):
-                kinetic += mid_velocity * mid_velocity
+                mid_velocities[row, j] = mid_velocity
     else:
         for j in range(split, nodes):
             amplitude = node_wave[row, j]
-            mid_velocity = flow_point_step(y, v, row, j, half_laplacian, four_b, node_current[row, j] + amplitude * cw, inertia_step * (amplitude * sw))
+            mid_velocity = flow_point_step(shape, next_shape, v, row, j, dt, half_laplacian, four_b, node_current[row, j] + amplitude * cw, inertia_step * (amplitude * sw))
             if ti.static(diagnostics):
-                kinetic += mid_velocity * mid_velocity
-    below_top = y[row, nodes - 1]
-    for j in range(1, nodes):
-        y[row, j] = y[row, j] + dt * v[row, j]
-    return below_top, kinetic, potential
+                mid_velocities[row, j] = mid_velocity
+    if ti.static(diagnostics):
+        for j in range(1, nodes):
+            kinetic += mid_velocities[row, j] * mid_velocities[row, j]
+    return kinetic, potential
 
 
 @ti.func
-def straight_load(row_float: ti.template(), row_int: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw):
+def straight_load(constants: ti.template(), codes: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw):
     """The straight model's distributed load, taken quasi-statically: the flow's load on the
     tether held straight (as the paper's straight model, it ignores the tether's own motion
     through the water), its moment about the anchor per unit length I = integral f(z) z dz
     (trapezoidal over the tether points). One tether's top slope is Y/L - I / (T L), and the n
     tethers push the platform with n I / L."""
-    dz = row_float[row, F_DZ]
-    drag = row_float[row, F_DRAG]
-    fluid = row_float[row, F_FLUID_INERTIA]
+    dz = constants[F_DZ]
+    drag = constants[F_DRAG]
+    fluid = constants[F_FLUID_INERTIA]
     moment = 0.0
     for j in range(1, nodes + 1):
         z = j * dz
         weight = dz * z
         if j == nodes:
             weight = 0.5 * dz * z
-        shift, acceleration = point_flow(row_int, node_current, node_wave, node_table, row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
+        shift, acceleration = point_flow(codes, node_current, node_wave, node_table, row, j, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
         moment += weight * (drag * ti.abs(shift) * shift + fluid * acceleration)
     return moment
 
 
 @ti.func
 def platform_step(
-    row_float: ti.template(), row_int: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
+    constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
     top_stiffness, straight_stiffness, loaded: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
 ):
     """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force
     at n, the straight model's load moment I at n (loaded rows, else 0))."""
-    dt = row_float[row, F_DT]
+    dt = constants[F_DT]
     new_surge = 0.0
     new_velocity = 0.0
     mid_velocity = 0.0
     hydrodynamic_force = ti.math.nan
     load_moment = 0.0
     if model == PRESCRIBED:
-        new_surge = prescribed_surge(row_float, row, t + dt)
+        new_surge = prescribed_surge(constants, t + dt)
         new_velocity = (new_surge - surge) / dt
         mid_velocity = 0.5 * (new_velocity + velocity_half)
     else:
         guess = 1.5 * velocity_half - 0.5 * velocity_previous
         inertia, platform_drag, drag_slope = morison(
-            row_float, row_int, elements, wave, wave_origin, row, n_elements, t, cos_phase, sin_phase, guess
+            constants, codes, elements, wave, wave_origin, row, t, cos_phase, sin_phase, guess
         )
         known = inertia + platform_drag - drag_slope * guess
         implicit = 2.0 * dynamic_mass / dt - drag_slope
         is_loaded = 0
         if ti.static(loaded):
-            if row_int[row, I_LOADING] != LOAD_NONE:
+            if codes[I_LOADING] != LOAD_NONE:
                 is_loaded = 1
         if model == CURVED:
             known -= top_stiffness * (surge - below_top)
@@ -593,18 +604,18 @@ def platform_step(
                 # the top half-cells' drag on the relative velocity e = s - V, linearised about
                 # the guess, and their wave inertia
                 relative = top_shift - guess
-                top = row_float[row, F_TOP_DRAG] * ti.abs(relative)
-                known += top * relative + 2.0 * top * guess + row_float[row, F_TOP_FLUID_INERTIA] * top_acceleration
+                top = constants[F_TOP_DRAG] * ti.abs(relative)
+                known += top * relative + 2.0 * top * guess + constants[F_TOP_FLUID_INERTIA] * top_acceleration
                 implicit += 2.0 * top
             else:
-                top = row_float[row, F_TOP_DRAG] * ti.abs(guess)
+                top = constants[F_TOP_DRAG] * ti.abs(guess)
                 known += top * guess  # -(top |g| g) + (2 top |g|) g: the top half-cell's drag, linearised
                 implicit += 2.0 * top
         else:
             known -= straight_stiffness * surge
             if is_loaded != 0:
-                load_moment = straight_load(row_float, row_int, node_current, node_wave, node_table, row, row_int[row, I_NODES], point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
-                known += row_float[row, F_COUNT] / row_float[row, F_LENGTH] * load_moment
+                load_moment = straight_load(constants, codes, node_current, node_wave, node_table, row, codes[I_NODES], point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
+                known += constants[F_COUNT] / constants[F_LENGTH] * load_moment
         mid_velocity = (2.0 * dynamic_mass / dt * velocity_half + known) / implicit
         new_velocity = 2.0 * mid_velocity - velocity_half
         new_surge = surge + dt * new_velocity
@@ -623,16 +634,16 @@ def top_slope(model, surge, below_top, length, dz, tension, mass, drag, accelera
 
 
 @ti.func
-def loaded_top_slope(row_float: ti.template(), row, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment):
+def loaded_top_slope(constants: ti.template(), row, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment):
     """:func:`top_slope` of a loaded row: the top half-cell's balance with its drag on the
     relative velocity and its wave inertia; the straight model's Y/L less its load moment / (T L)."""
-    length = row_float[row, F_LENGTH]
+    length = constants[F_LENGTH]
     slope = surge / length - load_moment / (tension * length)
     if model != STRAIGHT:
-        dz = row_float[row, F_DZ]
+        dz = constants[F_DZ]
         relative = top_shift - mid_velocity
-        load = row_float[row, F_DRAG] * ti.abs(relative) * relative + row_float[row, F_FLUID_INERTIA] * top_acceleration
-        slope = (surge - below_top) / dz + 0.5 * dz / tension * (row_float[row, F_MASS] * acceleration - load)
+        load = constants[F_DRAG] * ti.abs(relative) * relative + constants[F_FLUID_INERTIA] * top_acceleration
+        slope = (surge - below_top) / dz + 0.5 * dz / tension * (constants[F_MASS] * acceleration - load)
     return slope
 
 
@@ -792,68 +803,100 @@ def count_cycles(
 
 
 @ti.func
-def tension_state(row_float: ti.template(), row_int: ti.template(), row, surge, setdown: ti.template()):
+def tension_state(constants: ti.template(), codes: ti.template(), row, surge, setdown: ti.template()):
     """(tension, half Laplacian factor, top stiffness n T / dz, straight stiffness n T / L) at the
     start of a step: the row's constants, or with the set-down their values at the offset."""
-    tension = row_float[row, F_TENSION]
-    half_laplacian = row_float[row, F_HALF_LAPLACIAN]
-    top_stiffness = row_float[row, F_TOP_STIFFNESS]
-    straight_stiffness = row_float[row, F_STRAIGHT_STIFFNESS]
+    tension = constants[F_TENSION]
+    half_laplacian = constants[F_HALF_LAPLACIAN]
+    top_stiffness = constants[F_TOP_STIFFNESS]
+    straight_stiffness = constants[F_STRAIGHT_STIFFNESS]
     if ti.static(setdown):
-        if row_int[row, I_TENSION_MODEL] == TENSION_SETDOWN:
-            tension = setdown_tension(row_float, row, surge)
-            half_laplacian = row_float[row, F_LAPLACIAN_PER_TENSION] * tension
-            top_stiffness = row_float[row, F_COUNT] * tension / row_float[row, F_DZ]
-            straight_stiffness = row_float[row, F_COUNT] * tension / row_float[row, F_LENGTH]
+        if codes[I_TENSION_MODEL] == TENSION_SETDOWN:
+            tension = setdown_tension(constants, surge)
+            half_laplacian = constants[F_LAPLACIAN_PER_TENSION] * tension
+            top_stiffness = constants[F_COUNT] * tension / constants[F_DZ]
+            straight_stiffness = constants[F_COUNT] * tension / constants[F_LENGTH]
     return tension, half_laplacian, top_stiffness, straight_stiffness
 
 
 @ti.func
+def store_top(tether: ti.template(), row, nodes, level, surge):
+    """The platform's offset as the top point of the shape at time level ``level``."""
+    if (level & 1) == 0:
+        tether[SHAPE_EVEN][row, nodes] = surge
+    else:
+        tether[SHAPE_ODD][row, nodes] = surge
+
+
+@ti.func
+def sweep_levels(tether: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
+    """:func:`tether_sweep` of the step from time level ``level``: y^n is in the even or the odd
+    shape field, y^{n+1} goes to the other (each branch compiled with its fields fixed, so that
+    LLVM knows the loads and stores of the pass are distinct and vectorises it)."""
+    kinetic = 0.0
+    potential = 0.0
+    if (level & 1) == 0:
+        kinetic, potential = tether_sweep(tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
+    else:
+        kinetic, potential = tether_sweep(tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
+    return kinetic, potential
+
+
+@ti.func
 def step_row(
-    row_float: ti.template(), row_int: ti.template(), elements: ti.template(), y: ti.template(), v: ti.template(), snapshots: ti.template(),
+    constants: ti.template(), codes: ti.template(), elements: ti.template(), tether: ti.template(), v: ti.template(), snapshots: ti.template(),
     wave: ti.template(), wave_origin: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(),
-    row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
+    row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
     diagnostics: ti.template(), loaded: ti.template(), setdown: ti.template(),
 ):
     """One time step of a row from time t: the tether (unless straight), then the platform.
     Returns the new platform state, the top slope at t and what the recording step stores."""
-    dt = row_float[row, F_DT]
-    four_b = row_float[row, F_FOUR_B]
-    tension, half_laplacian, top_stiffness, straight_stiffness = tension_state(row_float, row_int, row, surge, setdown)
+    dt = constants[F_DT]
+    four_b = constants[F_FOUR_B]
+    tension, half_laplacian, top_stiffness, straight_stiffness = tension_state(constants, codes, row, surge, setdown)
     point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
     top_shift = 0.0
     top_acceleration = 0.0
     is_loaded = 0
     if ti.static(loaded):
-        if row_int[row, I_LOADING] != LOAD_NONE:
+        if codes[I_LOADING] != LOAD_NONE:
             is_loaded = 1
-            point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(row_float, row_int, wave_origin, row, t, cos_phase, sin_phase)
-            top_shift, top_acceleration = point_flow(row_int, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
-    below_top = 0.0
+            point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(constants, codes, wave_origin, row, t, cos_phase, sin_phase)
+            top_shift, top_acceleration = point_flow(codes, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
+    # y^n below the top: the platform step needs the tether's old shape only, so it goes first and
+    # its chain of dependent operations overlaps the sweep's divisions.
+    # y^n, from the even or the odd shape field (see sweep_levels)
+    below_top = ti.select((level & 1) == 0, tether[SHAPE_EVEN][row, nodes - 1], tether[SHAPE_ODD][row, nodes - 1])
     kinetic = 0.0
     potential = 0.0
+    new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
+        constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
+        top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
+    )
     if model != STRAIGHT:
         if ti.static(loaded):
             if is_loaded != 0:
-                below_top, kinetic, potential = loaded_sweep(
-                    row_int, y, v, snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, row_float[row, F_INERTIA_STEP], dt, slot,
-                    point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
-                )
+                if (level & 1) == 0:
+                    kinetic, potential = loaded_sweep(
+                        codes, tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
+                        point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
+                    )
+                else:
+                    kinetic, potential = loaded_sweep(
+                        codes, tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
+                        point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
+                    )
             else:
-                below_top, kinetic, potential = tether_sweep(y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
+                kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics)
         else:
-            below_top, kinetic, potential = tether_sweep(y, v, snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
-    new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
-        row_float, row_int, elements, wave, wave_origin, row, model, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
-        top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
-    )
+            kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics)
     acceleration = (new_velocity - velocity_half) / dt
     slope = 0.0
     if is_loaded != 0:
-        slope = loaded_top_slope(row_float, row, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment)
+        slope = loaded_top_slope(constants, row, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment)
     else:
         slope = top_slope(
-            model, surge, below_top, row_float[row, F_LENGTH], row_float[row, F_DZ], tension, row_float[row, F_MASS], row_float[row, F_DRAG], acceleration, mid_velocity
+            model, surge, below_top, constants[F_LENGTH], constants[F_DZ], tension, constants[F_MASS], constants[F_DRAG], acceleration, mid_velocity
         )
     return new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, straight_stiffness
 
@@ -863,7 +906,7 @@ def advance(
     row_float: ti.template(),
     row_int: ti.template(),
     elements: ti.template(),
-    y: ti.template(),
+    tether: ti.template(),
     v: ti.template(),
     platform_state: ti.template(),
     wave: ti.template(),
@@ -905,18 +948,20 @@ def advance(
     # rows of y and v never overlap, and vectorises the tether passes.
     for row in range(row_float.shape[0]):
         if row < n_rows and status[row] == 0:
-            model = row_int[row, I_MODEL]
-            nodes = row_int[row, I_NODES]
-            n_elements = row_int[row, I_ELEMENTS]
-            steps_per_sample = row_int[row, I_STEPS_PER_SAMPLE]
-            dt = row_float[row, F_DT]
-            dz = row_float[row, F_DZ]
-            mass = row_float[row, F_MASS]
-            count = row_float[row, F_COUNT]
-            platform_mass = row_float[row, F_PLATFORM_MASS]
-            top_mass = row_float[row, F_TOP_MASS]
-            divergence_limit = row_float[row, F_DIVERGENCE_LIMIT]
-            tension_limit = row_float[row, F_TENSION_LIMIT]
+            # the row's constants, loaded once: fields may alias, so LLVM cannot keep them out of the step loop
+            constants = ti.Vector([row_float[row, column] for column in ti.static(range(N_ROW_FLOAT))])
+            codes = ti.Vector([row_int[row, column] for column in ti.static(range(N_ROW_INT))])
+            model = codes[I_MODEL]
+            nodes = codes[I_NODES]
+            steps_per_sample = codes[I_STEPS_PER_SAMPLE]
+            dt = constants[F_DT]
+            dz = constants[F_DZ]
+            mass = constants[F_MASS]
+            count = constants[F_COUNT]
+            platform_mass = constants[F_PLATFORM_MASS]
+            top_mass = constants[F_TOP_MASS]
+            divergence_limit = constants[F_DIVERGENCE_LIMIT]
+            tension_limit = constants[F_TENSION_LIMIT]
             dynamic_mass = platform_mass
             if model == CURVED:
                 dynamic_mass += top_mass
@@ -927,7 +972,7 @@ def advance(
             next_step = 0
             if first_sample > 0:
                 next_step = (first_sample - 1) * steps_per_sample + 1
-            cos_phase, sin_phase = wave_phase(row_float, row, next_step * dt, surge)
+            cos_phase, sin_phase = wave_phase(constants, next_step * dt, surge)
             direction = 0
             candidate = 0.0
             n_reversals = 0
@@ -942,10 +987,11 @@ def advance(
                 if sample == 0:
                     plain_steps = 0
                 for step_in_block in range(plain_steps):
-                    t = (first_plain + step_in_block) * dt
+                    level = first_plain + step_in_block
+                    t = level * dt
                     new_surge, new_velocity, plain_mid, unused_force, plain_slope, unused_below, unused_kinetic, unused_potential, unused_tension, unused_stiffness = step_row(
-                        row_float, row_int, elements, y, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
-                        row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, -1,
+                        constants, codes, elements, tether, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
+                        row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, -1,
                         False, loaded, setdown,
                     )
                     if ti.static(cycles):
@@ -954,26 +1000,27 @@ def advance(
                             direction = ti.cast(tracked[0], ti.i32)
                             candidate = tracked[1]
                             n_reversals = ti.cast(tracked[2], ti.i32)
-                    cos_phase, sin_phase = advance_phase(row_float, row, cos_phase, sin_phase, t + dt, surge, new_surge)
+                    cos_phase, sin_phase = advance_phase(constants, cos_phase, sin_phase, t + dt, surge, new_surge)
                     velocity_previous = velocity_half
                     velocity_half = new_velocity
                     surge = new_surge
-                    y[row, nodes] = surge
+                    store_top(tether, row, nodes, level + 1, surge)
                 # The recording step, starting at t = sample * k * dt, with the wave phase evaluated anew.
-                t = sample * steps_per_sample * dt
-                cos_phase, sin_phase = wave_phase(row_float, row, t, surge)
+                level = sample * steps_per_sample
+                t = level * dt
+                cos_phase, sin_phase = wave_phase(constants, t, surge)
                 slot = -1
                 if sample == stop_sample - 1:
                     slot = last_snapshot_slot
                 new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, stiffness = step_row(
-                    row_float, row_int, elements, y, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
-                    row, model, nodes, n_elements, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
+                    constants, codes, elements, tether, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
+                    row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
                     True, loaded, setdown,
                 )
                 # The next plain step's phase evaluated anew, exactly as a launch that starts at the
                 # next sample does: results do not depend on where a run is cut into launches.
                 if steps_per_sample > 1:
-                    cos_phase, sin_phase = wave_phase(row_float, row, (sample * steps_per_sample + 1) * dt, new_surge)
+                    cos_phase, sin_phase = wave_phase(constants, (sample * steps_per_sample + 1) * dt, new_surge)
                 energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge
                 if model != STRAIGHT:
                     energy = 0.5 * top_mass * mid_velocity * mid_velocity + count * (
@@ -1008,7 +1055,7 @@ def advance(
                 velocity_previous = velocity_half
                 velocity_half = new_velocity
                 surge = new_surge
-                y[row, nodes] = surge
+                store_top(tether, row, nodes, level + 1, surge)
                 if diverged:
                     status[row] = 1
                     break

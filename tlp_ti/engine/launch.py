@@ -51,7 +51,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
 
     needed = {
         "rows": packed.n_rows,
-        "points": packed.y.shape[1],
+        "points": max(packed.y.shape[1], int(packed.row_int[:, layout.I_NODES].max()) + layout.SWEEP_LANES),
         "elements": packed.elements.shape[1],
         "snapshots": max(1, len(packed.snapshot_samples)),
         "wave_series": 1,
@@ -105,8 +105,11 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
     shapes = {
         "row_float": (ti_float, (rows, layout.N_ROW_FLOAT)),
         "row_int": (ti.i32, (rows, layout.N_ROW_INT)),
-        "elements": (ti_float, (rows, sizes["elements"], layout.N_ELEMENT)),
+        "elements": (ti_float, (rows, sizes["elements"] // 2, layout.N_ELEMENT)),
+        # the tether shape at even and at odd time levels (kernels.step_row)
         "y": (ti_float, (rows, sizes["points"])),
+        "y_odd": (ti_float, (rows, sizes["points"])),
+        "mid_velocities": (ti_float, (rows, sizes["points"])),  # a recording step's, for the energy
         "v": (ti_float, (rows, sizes["points"])),
         "node_current": (ti_float, (rows, sizes["points"])),
         "node_wave": (ti_float, (rows, sizes["points"])),
@@ -114,7 +117,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         "status": (ti.i32, (rows,)),
         "samples": (ti_float, (rows, chunk, layout.N_OUTPUT)),
         "snapshots": (ti_float, (rows, sizes["snapshots"], sizes["points"])),
-        "wave": (ti_float, (rows, sizes["wave_series"], sizes["wave_points"])),
+        "wave": (ti_float, (rows, sizes["wave_points"], sizes["wave_series"])),
         "node_table": (ti_float, (rows, sizes["node_window"], layout.NODE_SERIES, sizes["node_points"])),
         "wave_origin": (ti.i32, (rows,)),
         "reversals": (ti_float, (rows, sizes["reversals"])),
@@ -132,7 +135,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
     builder = ti.FieldsBuilder()
     made = {}
     for name, (kind, shape) in shapes.items():
-        made[name] = ti.field(kind)
+        made[name] = ti.Vector.field(2, kind) if name == "elements" else ti.field(kind)
         builder.dense(ti.axes(*range(len(shape))), shape).place(made[name])
     current = dict(sizes=sizes, generation=config["generation"], dtype=ti_float, chunk=chunk, tree=builder.finalize(), **made)
     _buffers["fields"] = current
@@ -159,7 +162,7 @@ def _samples_per_launch(rows: int) -> int:
 def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
     """Wave-table window of every row of the batch for the launch of samples [start, stop):
     (origins (rows,), values (rows, series, points), origins per case (cases,))."""
-    _, series, points = fields["wave"].shape
+    _, points, series = fields["wave"].shape
     rows = packed.n_rows
     wave = np.zeros((rows, series, points))
     case_origins = np.zeros(len(packed.cases), dtype=np.int32)
@@ -186,8 +189,9 @@ def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
 
 
 def _load(field_, values: np.ndarray):
-    """Copy ``values`` into the leading corner of a field of at least its shape (rest zero)."""
-    padded = np.zeros(field_.shape, dtype=values.dtype)
+    """Copy ``values`` into the leading corner of a field of at least its shape (rest zero); a
+    vector field's components are the last axis."""
+    padded = np.zeros(tuple(field_.shape) + ((field_.n,) if hasattr(field_, "n") else ()), dtype=values.dtype)
     padded[tuple(slice(0, n) for n in values.shape)] = values
     field_.from_numpy(padded)
 
@@ -207,13 +211,18 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
     start_time = time.perf_counter()
     fields = _device_buffers(packed, ti_float, config, cycles)
     rows = packed.n_rows
-    for name in ("row_float", "elements", "y", "v", "platform_state", "node_current", "node_wave"):
+    for name in ("row_float", "v", "platform_state", "node_current", "node_wave"):
         _load(fields[name], getattr(packed, name).astype(dtype))
+    _load(fields["y"], packed.y.astype(dtype))
+    _load(fields["y_odd"], packed.y.astype(dtype))
+    # element tables [row, element, E_*] as pairs of elements [row, pair, E_*] x (even, odd)
+    pairs = packed.elements.astype(dtype).reshape(rows, -1, 2, layout.N_ELEMENT).transpose(0, 1, 3, 2)
+    _load(fields["elements"], pairs)
     _load(fields["row_int"], packed.row_int.astype(np.int32))
     fields["status"].fill(0)
     fields["snapshots"].fill(np.nan)
     collector = collector or HistoryCollector(packed, dtype)
-    state = [fields[name] for name in ("row_float", "row_int", "elements", "y", "v", "platform_state")]
+    state = [fields["row_float"], fields["row_int"], fields["elements"], (fields["y"], fields["y_odd"], fields["mid_velocities"]), fields["v"], fields["platform_state"]]
 
     chunk = fields["chunk"]
     random_cases = [c for c in packed.cases if c.sea.is_random]

@@ -5,8 +5,11 @@ not need it).
 Fields (Taichi fields with a capacity at least the batch's sizes, reused between
 batches; all f64 unless stated; only rows 0..n_rows-1 are advanced):
   ``row_float[row, F_*]``, ``row_int[row, I_*]`` (i32) per-row parameters;
-  ``elements[row, element, E_*]`` Morison element constants;
-  ``y``, ``v`` [row, point]: tether displacement y^n and velocity v^{n-1/2}, point N = platform;
+  ``elements[row, pair, E_*]`` Morison element constants, a 2-vector (the pair's even and odd
+  element; kernels.hull_table loads a row's once);
+  ``y``, ``y_odd`` [row, point]: tether displacement y^n at even and at odd time levels n (a step
+  reads one and writes the other), point N = platform; ``v[row, point]`` velocity v^{n-1/2};
+  ``mid_velocities[row, point]`` a recording step's mid-step velocities (for the energy);
   ``platform_state[row, P_*]``: Y^n, V^{n-1/2}, V^{n-3/2};
   ``status[row]`` (i32): 0 running, 1 diverged, 2 tension beyond the time step's stability limit;
   ``node_current[row, point]`` current at each tether point, ``node_wave[row, point]`` the
@@ -71,7 +74,7 @@ LOADING_CODES = {"none": LOAD_NONE, "current": LOAD_CURRENT, "current+waves": LO
 TENSION_CONSTANT, TENSION_SETDOWN = 0, 1
 TENSION_CODES = {"constant": TENSION_CONSTANT, "setdown": TENSION_SETDOWN}
 
-# wave table series (random seas): wave[row, W_*, grid point - wave_origin[row]], sampled every
+# wave table series (random seas): wave[row, grid point - wave_origin[row], W_*], sampled every
 # F_WAVE_GRID_STEP; each quantity is followed by its time derivative for cubic Hermite interpolation.
 W_INERTIA = 0  # inertia force sum rho Cm V du/dt (N)
 W_INERTIA_RATE = 1
@@ -105,6 +108,10 @@ O_ENERGY = 3
 O_SURGE_VELOCITY = 4
 O_TENSION = 5  # tension of each tether (N): constant, or with the set-down
 N_OUTPUT = 6
+
+# The tether pass (kernels.tether_sweep) runs over whole vectors of this many points, so the
+# point fields hold SWEEP_LANES - 1 ghost points above the top of the longest tether.
+SWEEP_LANES = 4
 
 # A row that has not diverged keeps |slope| below this: a tether slope of 1e3 is far past anything physical.
 SLOPE_DIVERGENCE_LIMIT = 1.0e3

@@ -99,6 +99,8 @@ def run_size(
     synthesis = max((3 * wave_series(case) * case.sea.fft_length(duration) * 8 for case in random), default=0)
     n_snapshots = len(snapshot_times)
     points = -(-(max(case.segments for case in cases) + 1) // ROW_PADDING) * ROW_PADDING
+    # the fields' points: the tether's, with the ghost points of the vectorised pass
+    field_points = max(points, max(case.segments for case in cases) + layout.SWEEP_LANES)
     stride = max(1, int(round(spectral_interval / history_interval)))
     n_decimated = n_samples // stride + 1
     if history:
@@ -116,8 +118,9 @@ def run_size(
     n_batches = -(-n_cases // batch)
     rows = batch * n_models
     chunk = _samples_per_launch(rows)
-    # y, v, the current and the wave amplitude at each point, and the snapshots
-    fields = rows * points * 8 * (4 + n_snapshots) + min(LAUNCH_BUFFER_BYTES, rows * chunk * layout.N_OUTPUT * 8)
+    # the shape at even and odd time levels, v, the mid-step velocities, the current and the wave
+    # amplitude at each point, and the snapshots
+    fields = rows * field_points * 8 * (6 + n_snapshots) + min(LAUNCH_BUFFER_BYTES, rows * chunk * layout.N_OUTPUT * 8)
     if random:
         finest = min(case.sea.wave_grid_step for case in random)
         series = max(wave_series(case) for case in random)
