@@ -7,7 +7,8 @@ tether drag) for ``--cases`` cases that differ in wave height, wave period and t
 coefficient. ``--loading`` / ``--tension-model`` switch on the tether loads and the set-down
 (with ``--deep-current``: 1.5 m/s at the surface falling linearly to 0.2 m/s at 1000 m, constant
 below); ``--sea jonswap`` runs a random sea (Hs 12 m, Tp 14 s) instead of the regular wave. Node updates per second = interior tether nodes x time steps x cases / wall time
-of the run (packing and the first, compiling launch are reported separately).
+of the run, the median of ``--repeats`` runs of the same packed batch in this process (packing
+and the first, compiling launch are reported separately).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import statistics
 import sys
 import time
 
@@ -60,6 +62,7 @@ def main(argv=None):
     parser.add_argument("--deep-current", action="store_true")
     parser.add_argument("--sea", choices=("regular", "jonswap"), default="regular")
     parser.add_argument("--wave-cutoff", type=float, default=1e-3, help="tether.wave_cutoff")
+    parser.add_argument("--repeats", type=int, default=3, help="timed runs of the batch in this process (median reported)")
     args = parser.parse_args(argv)
 
     started = time.perf_counter()
@@ -82,10 +85,13 @@ def main(argv=None):
     packing = time.perf_counter() - packing
     steps_per_sample = int(packed.steps_per_sample[0])
     steps = (packed.n_samples - 1) * steps_per_sample + 1
-    run_started = time.perf_counter()
-    raw = engine.run(packed, args.engine)
-    wall = time.perf_counter() - run_started
-    assert (raw.status == 0).all(), "a benchmark case diverged"
+    walls = []
+    for _ in range(max(1, args.repeats)):
+        run_started = time.perf_counter()
+        raw = engine.run(packed, args.engine)
+        walls.append(time.perf_counter() - run_started)
+        assert (raw.status == 0).all(), "a benchmark case diverged"
+    wall = statistics.median(walls)
     updates = (args.nodes - 1) * steps * args.cases
     print(
         json.dumps(
@@ -103,6 +109,7 @@ def main(argv=None):
                 "duration_s": args.duration,
                 "time_step_s": float(packed.time_step[0]),
                 "wall_s": round(wall, 4),
+                "walls_s": [round(w, 4) for w in walls],
                 "node_updates_per_s": updates / wall,
                 "pack_s": round(packing, 4),
                 "first_call_s": None if first_call is None else round(first_call, 4),

@@ -39,6 +39,10 @@ def measure(engine: str, args, environment) -> dict:
         str(args.nodes),
         "--duration",
         str(args.duration),
+        # a Taichi run lasts about a second, so each process times it several times; numpy's ten
+        # seconds once
+        "--repeats",
+        str(args.runs_per_process if engine == "taichi" else 1),
     ]
     done = subprocess.run(command, capture_output=True, text=True, env=environment, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -120,6 +124,7 @@ def main(argv=None):
     parser.add_argument("--cases", type=int, default=2000)
     parser.add_argument("--nodes", type=int, default=60)
     parser.add_argument("--duration", type=float, default=300.0)
+    parser.add_argument("--runs-per-process", type=int, default=3, help="timed Taichi runs in each process (their median counts)")
     parser.add_argument("--output", default=str(HERE / "RESULTS.md"))
     args = parser.parse_args(argv)
     if args.suite == "ensemble":
@@ -142,7 +147,7 @@ def main(argv=None):
     lines = [
         f"Measured {today} on {cpu_name()}, {os.cpu_count()} cores, Python {run['python']}, "
         f"Taichi 1.7.4 (CPU, f64), numpy {__import__('numpy').__version__}. Command: "
-        f"`python benchmarks/run_benchmarks.py --repeats {args.repeats} --cases {args.cases} --nodes {args.nodes} "
+        f"`python benchmarks/run_benchmarks.py --repeats {args.repeats} --runs-per-process {args.runs_per_process} --cases {args.cases} --nodes {args.nodes} "
         f"--duration {args.duration:g}`.",
         "",
         "## Coupled engine (`benchmarks/bench_engine.py`)",
@@ -151,7 +156,8 @@ def main(argv=None):
         f"{args.nodes} segments, {args.duration:g} s simulated, {run['steps']} steps of {run['time_step_s']:.4f} s, "
         "regular wave, current, Morison drag and inertia on 10 platform elements, tether drag. "
         "Node updates = interior nodes x steps x cases. "
-        f"Medians of {args.repeats} runs per engine, Taichi and numpy alternating in fresh processes.",
+        f"Medians of {args.repeats} fresh processes per engine, Taichi and numpy alternating; each Taichi process "
+        f"times the batch {args.runs_per_process} times and reports the median.",
         "",
         "| engine | wall (s), median | node updates / s, median | all runs (node updates / s) |",
         "| --- | --- | --- | --- |",
@@ -162,8 +168,9 @@ def main(argv=None):
         + ", ".join(f"{r['node_updates_per_s']:.3g}" for r in numpy_runs)
         + " |",
         "",
-        f"Taichi / numpy: **{taichi_rate / numpy_rate:.1f}x** (ratio of medians). Targets: >= 3e8 node updates/s "
-        f"and >= 10x numpy: {'met' if taichi_rate >= 3e8 and taichi_rate / numpy_rate >= 10 else 'NOT met'}.",
+        f"Taichi / numpy: **{taichi_rate / numpy_rate:.1f}x** (ratio of medians). Targets: >= 1e9 node updates/s: "
+        f"{'met' if taichi_rate >= 1e9 else 'NOT met'}; >= 20x numpy: {'met' if taichi_rate / numpy_rate >= 20 else 'NOT met'} "
+        f"(the first targets, 3e8 and 10x: {'met' if taichi_rate >= 3e8 and taichi_rate / numpy_rate >= 10 else 'NOT met'}).",
         "",
         "Start-up of a Taichi process (the first launch, which compiles the kernels for the batch's field sizes):",
         "",
