@@ -50,10 +50,10 @@ def main(argv=None):
     synthesis_seconds = 0.0
     original = packing._wave_table
 
-    def timed_wave_table(case, duration):
+    def timed_wave_table(*arguments):
         nonlocal synthesis_seconds
         started = time.perf_counter()
-        table = original(case, duration)
+        table = original(*arguments)
         synthesis_seconds += time.perf_counter() - started
         return table
 
