@@ -273,6 +273,15 @@ def read_samples(samples: ti.template(), out: ti.types.ndarray()):
         out[row, sample, output] = samples[row, sample, output]
 
 
+@ti.func
+def row_parameters(row_float: ti.template(), row_int: ti.template(), row):
+    """A row's constants and codes as local vectors, loaded once per row: the fields may alias
+    the ones the steps write, so LLVM could not keep their loads out of the step loop."""
+    constants = ti.Vector([row_float[row, column] for column in ti.static(range(N_ROW_FLOAT))])
+    codes = ti.Vector([row_int[row, column] for column in ti.static(range(N_ROW_INT))])
+    return constants, codes
+
+
 @ti.kernel
 def initialise(
     row_float: ti.template(),
@@ -296,9 +305,7 @@ def initialise(
     for row in range(row_float.shape[0]):
         if row >= n_rows:
             continue
-        # the row's constants, loaded once: fields may alias, so LLVM cannot keep them out of the step loop
-        constants = ti.Vector([row_float[row, column] for column in ti.static(range(N_ROW_FLOAT))])
-        codes = ti.Vector([row_int[row, column] for column in ti.static(range(N_ROW_INT))])
+        constants, codes = row_parameters(row_float, row_int, row)
         model = codes[I_MODEL]
         nodes = codes[I_NODES]
         dt = constants[F_DT]
@@ -948,9 +955,7 @@ def advance(
     # rows of y and v never overlap, and vectorises the tether passes.
     for row in range(row_float.shape[0]):
         if row < n_rows and status[row] == 0:
-            # the row's constants, loaded once: fields may alias, so LLVM cannot keep them out of the step loop
-            constants = ti.Vector([row_float[row, column] for column in ti.static(range(N_ROW_FLOAT))])
-            codes = ti.Vector([row_int[row, column] for column in ti.static(range(N_ROW_INT))])
+            constants, codes = row_parameters(row_float, row_int, row)
             model = codes[I_MODEL]
             nodes = codes[I_NODES]
             steps_per_sample = codes[I_STEPS_PER_SAMPLE]
