@@ -20,6 +20,17 @@ from . import layout
 # Points per row are padded to a multiple of this many values (one 64-byte cache line of f64) so
 # that two threads never write the same cache line.
 ROW_PADDING = 8
+
+
+def padded_points(max_nodes: int) -> int:
+    """Points of a batch's (row, point) arrays: the longest tether's N + 1, padded."""
+    return -(-(max_nodes + 1) // ROW_PADDING) * ROW_PADDING
+
+
+def field_points(max_nodes: int) -> int:
+    """Points of the kernels' point fields: the arrays', and room for the ghost points of the
+    vectorised tether pass (layout.SWEEP_LANES)."""
+    return max(padded_points(max_nodes), max_nodes + layout.SWEEP_LANES)
 # Status codes (see dataset.VARIABLES["status"])
 STATUS_OK, STATUS_DIVERGED, STATUS_UNSTABLE = 0, 1, 2
 
@@ -258,7 +269,7 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
 
     n_rows = len(cases) * len(models)
     max_nodes = max(case.segments for case in cases)
-    n_points = -(-(max_nodes + 1) // ROW_PADDING) * ROW_PADDING
+    n_points = padded_points(max_nodes)
     steps_of = [_row_time_step(case, history_interval) for case in cases]
     constants = [_case_constants(case, dt) for case, (dt, _) in zip(cases, steps_of)]
     max_elements = max(len(table) for _, table in constants)

@@ -320,7 +320,7 @@ def initialise(
             platform_state[row, P_PREVIOUS_VELOCITY] = (before - prescribed_surge(constants, -2.0 * dt)) / dt
             tether[SHAPE_EVEN][row, nodes] = surge
         surge = platform_state[row, P_SURGE]
-        tension, unused_laplacian, unused_top_stiffness, straight_stiffness = tension_state(constants, codes, row, surge, setdown)
+        tension, unused_laplacian, unused_top_stiffness, straight_stiffness = tension_state(constants, codes, surge, setdown)
         cos_phase, sin_phase = wave_phase(constants, 0.0, surge)
         point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
         is_loaded = 0
@@ -641,7 +641,7 @@ def top_slope(model, surge, below_top, length, dz, tension, mass, drag, accelera
 
 
 @ti.func
-def loaded_top_slope(constants: ti.template(), row, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment):
+def loaded_top_slope(constants: ti.template(), model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment):
     """:func:`top_slope` of a loaded row: the top half-cell's balance with its drag on the
     relative velocity and its wave inertia; the straight model's Y/L less its load moment / (T L)."""
     length = constants[F_LENGTH]
@@ -810,7 +810,7 @@ def count_cycles(
 
 
 @ti.func
-def tension_state(constants: ti.template(), codes: ti.template(), row, surge, setdown: ti.template()):
+def tension_state(constants: ti.template(), codes: ti.template(), surge, setdown: ti.template()):
     """(tension, half Laplacian factor, top stiffness n T / dz, straight stiffness n T / L) at the
     start of a step: the row's constants, or with the set-down their values at the offset."""
     tension = constants[F_TENSION]
@@ -856,11 +856,11 @@ def step_row(
     row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
     diagnostics: ti.template(), loaded: ti.template(), setdown: ti.template(),
 ):
-    """One time step of a row from time t: the tether (unless straight), then the platform.
+    """One time step of a row from time t: the platform, then the tether (unless straight).
     Returns the new platform state, the top slope at t and what the recording step stores."""
     dt = constants[F_DT]
     four_b = constants[F_FOUR_B]
-    tension, half_laplacian, top_stiffness, straight_stiffness = tension_state(constants, codes, row, surge, setdown)
+    tension, half_laplacian, top_stiffness, straight_stiffness = tension_state(constants, codes, surge, setdown)
     point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = no_flow()
     top_shift = 0.0
     top_acceleration = 0.0
@@ -870,9 +870,8 @@ def step_row(
             is_loaded = 1
             point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(constants, codes, wave_origin, row, t, cos_phase, sin_phase)
             top_shift, top_acceleration = point_flow(codes, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
-    # y^n below the top: the platform step needs the tether's old shape only, so it goes first and
-    # its chain of dependent operations overlaps the sweep's divisions.
-    # y^n, from the even or the odd shape field (see sweep_levels)
+    # The platform step needs only y^n below the top (from the even or the odd shape field, see
+    # sweep_levels), so it goes before the tether's pass.
     below_top = ti.select((level & 1) == 0, tether[SHAPE_EVEN][row, nodes - 1], tether[SHAPE_ODD][row, nodes - 1])
     kinetic = 0.0
     potential = 0.0
@@ -900,7 +899,7 @@ def step_row(
     acceleration = (new_velocity - velocity_half) / dt
     slope = 0.0
     if is_loaded != 0:
-        slope = loaded_top_slope(constants, row, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment)
+        slope = loaded_top_slope(constants, model, surge, below_top, tension, acceleration, mid_velocity, top_shift, top_acceleration, load_moment)
     else:
         slope = top_slope(
             model, surge, below_top, constants[F_LENGTH], constants[F_DZ], tension, constants[F_MASS], constants[F_DRAG], acceleration, mid_velocity

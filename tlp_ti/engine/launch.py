@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import ParameterError
 from . import kernels as K
 from . import layout
-from .batch import PackedBatch, RawResult
+from .batch import PackedBatch, RawResult, field_points
 from .collectors import RESIDUE_CAPACITY, CycleCollector, HistoryCollector, StatisticsCollector
 from .numpy_engine import run_numpy
 
@@ -51,7 +51,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
 
     needed = {
         "rows": packed.n_rows,
-        "points": max(packed.y.shape[1], int(packed.row_int[:, layout.I_NODES].max()) + layout.SWEEP_LANES),
+        "points": field_points(int(packed.row_int[:, layout.I_NODES].max())),
         "elements": packed.elements.shape[1],
         "snapshots": max(1, len(packed.snapshot_samples)),
         "wave_series": 1,
@@ -105,7 +105,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
     shapes = {
         "row_float": (ti_float, (rows, layout.N_ROW_FLOAT)),
         "row_int": (ti.i32, (rows, layout.N_ROW_INT)),
-        "elements": (ti_float, (rows, sizes["elements"] // 2, layout.N_ELEMENT)),
+        "elements": (ti_float, (rows, sizes["elements"] // 2, layout.N_ELEMENT), 2),  # (even, odd) element
         # the tether shape at even and at odd time levels (kernels.step_row)
         "y": (ti_float, (rows, sizes["points"])),
         "y_odd": (ti_float, (rows, sizes["points"])),
@@ -134,8 +134,8 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
     }
     builder = ti.FieldsBuilder()
     made = {}
-    for name, (kind, shape) in shapes.items():
-        made[name] = ti.Vector.field(2, kind) if name == "elements" else ti.field(kind)
+    for name, (kind, shape, *components) in shapes.items():
+        made[name] = ti.Vector.field(components[0], kind) if components else ti.field(kind)
         builder.dense(ti.axes(*range(len(shape))), shape).place(made[name])
     current = dict(sizes=sizes, generation=config["generation"], dtype=ti_float, chunk=chunk, tree=builder.finalize(), **made)
     _buffers["fields"] = current
@@ -213,8 +213,9 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
     rows = packed.n_rows
     for name in ("row_float", "v", "platform_state", "node_current", "node_wave"):
         _load(fields[name], getattr(packed, name).astype(dtype))
-    _load(fields["y"], packed.y.astype(dtype))
-    _load(fields["y_odd"], packed.y.astype(dtype))
+    shape = packed.y.astype(dtype)
+    _load(fields["y"], shape)
+    _load(fields["y_odd"], shape)
     # element tables [row, element, E_*] as pairs of elements [row, pair, E_*] x (even, odd)
     pairs = packed.elements.astype(dtype).reshape(rows, -1, 2, layout.N_ELEMENT).transpose(0, 1, 3, 2)
     _load(fields["elements"], pairs)

@@ -6,7 +6,7 @@ Fields (Taichi fields with a capacity at least the batch's sizes, reused between
 batches; all f64 unless stated; only rows 0..n_rows-1 are advanced):
   ``row_float[row, F_*]``, ``row_int[row, I_*]`` (i32) per-row parameters;
   ``elements[row, pair, E_*]`` Morison element constants, a 2-vector (the pair's even and odd
-  element; kernels.hull_table loads a row's once);
+  element; kernels.morison sums the pairs);
   ``y``, ``y_odd`` [row, point]: tether displacement y^n at even and at odd time levels n (a step
   reads one and writes the other), point N = platform; ``v[row, point]`` velocity v^{n-1/2};
   ``mid_velocities[row, point]`` a recording step's mid-step velocities (for the energy);

@@ -12,11 +12,12 @@ from ..errors import ParameterError
 from . import layout
 from .batch import (
     MEMORY_BUDGET,
-    ROW_PADDING,
     RUN_KEYS,
     cases_per_batch,
     check_steps,
     count_samples,
+    field_points,
+    padded_points,
     steps_per_sample,
     wave_series,
 )
@@ -98,9 +99,8 @@ def run_size(
     # complex half spectrum, inverse FFT output and work array over one repetition period
     synthesis = max((3 * wave_series(case) * case.sea.fft_length(duration) * 8 for case in random), default=0)
     n_snapshots = len(snapshot_times)
-    points = -(-(max(case.segments for case in cases) + 1) // ROW_PADDING) * ROW_PADDING
-    # the fields' points: the tether's, with the ghost points of the vectorised pass
-    field_points = max(points, max(case.segments for case in cases) + layout.SWEEP_LANES)
+    longest = max(case.segments for case in cases)
+    points = padded_points(longest)
     stride = max(1, int(round(spectral_interval / history_interval)))
     n_decimated = n_samples // stride + 1
     if history:
@@ -120,7 +120,7 @@ def run_size(
     chunk = _samples_per_launch(rows)
     # the shape at even and odd time levels, v, the mid-step velocities, the current and the wave
     # amplitude at each point, and the snapshots
-    fields = rows * field_points * 8 * (6 + n_snapshots) + min(LAUNCH_BUFFER_BYTES, rows * chunk * layout.N_OUTPUT * 8)
+    fields = rows * field_points(longest) * 8 * (6 + n_snapshots) + min(LAUNCH_BUFFER_BYTES, rows * chunk * layout.N_OUTPUT * 8)
     if random:
         finest = min(case.sea.wave_grid_step for case in random)
         series = max(wave_series(case) for case in random)
