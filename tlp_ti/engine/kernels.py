@@ -241,14 +241,17 @@ def morison(constants: ti.template(), codes: ti.template(), elements: ti.templat
 
 
 @ti.kernel
-def load_wave_window(values: ti.types.ndarray(), origins: ti.types.ndarray(), wave: ti.template(), wave_origin: ti.template()):
-    """Copy the batch's rows of the next launch's wave-table window into the fields: values
-    [row, series, point], the field [row, point, series] (a grid point's series side by side, so
-    that the platform step reads them at fixed offsets)."""
-    for row, series, point in ti.ndrange(values.shape[0], values.shape[1], values.shape[2]):
-        wave[row, point, series] = values[row, series, point]
-        if series == 0 and point == 0:
-            wave_origin[row] = origins[row]
+def load_wave_window(values: ti.types.ndarray(), origins: ti.types.ndarray(), n_rows: ti.i32, n_models: ti.i32, wave: ti.template(), wave_origin: ti.template()):
+    """Copy the next launch's wave-table window of every case, values [case, series, point], into
+    the field of each of its rows [row, point, series] (a grid point's series side by side, so that
+    the platform step reads them at fixed offsets), with the windows' first grid points."""
+    # Rows in parallel, each row's window serially, a series at a time: contiguous reads.
+    for row in range(n_rows):
+        case = row // n_models
+        wave_origin[row] = origins[case]
+        for series in range(values.shape[1]):
+            for point in range(values.shape[2]):
+                wave[row, point, series] = values[case, series, point]
 
 
 @ti.kernel

@@ -159,20 +159,17 @@ def _samples_per_launch(rows: int) -> int:
     return int(max(16, min(4096, LAUNCH_BUFFER_BYTES // (rows * layout.N_OUTPUT * 8))))
 
 
-def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
-    """Wave-table window of every row of the batch for the launch of samples [start, stop):
-    (origins (rows,), values (rows, series, points), origins per case (cases,))."""
-    _, points, series = fields["wave"].shape
-    rows = packed.n_rows
-    wave = np.zeros((rows, series, points))
-    case_origins = np.zeros(len(packed.cases), dtype=np.int32)
-    origins = np.zeros(rows, dtype=np.int32)
-    n_models = len(packed.models)
+def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int, values: np.ndarray):
+    """Wave-table window of every case of the batch for the launch of samples [start, stop),
+    written into ``values`` (case, series, point; zero past a table's end and its series): the
+    first grid point of each case's window (cases,)."""
+    points = values.shape[2]
+    origins = np.zeros(len(packed.cases), dtype=np.int32)
     for case_index, table in enumerate(packed.wave_tables):
         if table is None:
+            values[case_index] = 0.0
             continue
-        case = packed.cases[case_index]
-        step = case.sea.wave_grid_step
+        step = packed.cases[case_index].sea.wave_grid_step
         dt = packed.time_step[case_index]
         k = packed.steps_per_sample[case_index]
         first_step = 0 if start == 0 else (start - 1) * k + 1
@@ -181,11 +178,11 @@ def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int):
         if last_point - origin >= points:
             raise RuntimeError("wave window larger than its field: the launch plan must follow the wave grid")
         window = table[:, origin : origin + points]
-        selected = slice(case_index * n_models, (case_index + 1) * n_models)
-        wave[selected, : window.shape[0], : window.shape[1]] = window
-        origins[selected] = origin
-        case_origins[case_index] = origin
-    return origins, wave, case_origins
+        values[case_index, : window.shape[0], : window.shape[1]] = window
+        values[case_index, window.shape[0] :] = 0.0
+        values[case_index, :, window.shape[1] :] = 0.0
+        origins[case_index] = origin
+    return origins
 
 
 def _load(field_, values: np.ndarray):
@@ -257,12 +254,14 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
 
     def load_waves(start, stop):
         if random_cases:
-            origins, values, case_origins = _wave_window(packed, fields, start, stop)
+            origins = _wave_window(packed, fields, start, stop, window)
             # Only the batch's rows are copied, whatever the fields' capacity.
-            K.load_wave_window(values.astype(dtype, copy=False), origins, fields["wave"], fields["wave_origin"])
+            K.load_wave_window(window, origins, rows, len(packed.models), fields["wave"], fields["wave_origin"])
             if packed.node_record is not None:
-                K.load_node_window(node_record, case_origins, rows, len(packed.models), fields["node_table"].shape[1], fields["node_table"])
+                K.load_node_window(node_record, origins, rows, len(packed.models), fields["node_table"].shape[1], fields["node_table"])
 
+    # one case's window per case (both models' rows read it), made once for all launches
+    window = np.zeros((len(packed.cases), fields["wave"].shape[2], fields["wave"].shape[1]), dtype=dtype) if random_cases else None
     node_record = None if packed.node_record is None else packed.node_record.astype(dtype, copy=False)
     load_waves(*plan[0][:2])
     K.initialise(*state, *waves, rows, *switches)
