@@ -8,6 +8,7 @@ A batch has one row per (case, model), case-major. All rows share the output tim
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,6 +17,7 @@ from ..errors import ParameterError
 from ..physics.case import Case, check_models, check_run_settings
 from ..physics.sea import GRAVITY
 from . import layout
+from .runtime import worker_threads
 
 # Points per row are padded to a multiple of this many values (one 64-byte cache line of f64) so
 # that two threads never write the same cache line.
@@ -324,10 +326,17 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
     if max(node_points) > 0:
         grid = max(case.sea.grid_points(duration) for case, points in zip(cases, node_points) if points)
         node_record = np.zeros((len(cases), grid, layout.NODE_SERIES, max(node_points)))
-    waves = [
-        _wave_table(case, duration, first, None if node_record is None else node_record[index])
-        for index, (case, first) in enumerate(zip(cases, first_points))
-    ]
+    def wave_table(index):
+        return _wave_table(cases[index], duration, first_points[index], None if node_record is None else node_record[index])
+
+    # Cases are synthesised on the threads the kernels may use (numpy and the FFTs release the
+    # GIL); each case's table depends only on the case.
+    threads = min(worker_threads(), sum(case.sea.is_random for case in cases))
+    if threads > 1:
+        with ThreadPoolExecutor(threads) as pool:
+            waves = list(pool.map(wave_table, range(len(cases))))
+    else:
+        waves = [wave_table(index) for index in range(len(cases))]
     return PackedBatch(
         cases=cases,
         models=models,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 
 import numpy as np
 
@@ -79,6 +80,17 @@ def settings() -> dict:
     if _settings is None:
         init()
     return _settings
+
+
+def worker_threads() -> int:
+    """Threads for the work around the kernels (wave synthesis, per-series statistics): those
+    given to :func:`init` as ``threads``, else the cores this process may run on."""
+    if _settings is not None and _settings["requested"]["threads"] is not None:
+        return _settings["requested"]["threads"]
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
 
 
 def is_initialised() -> bool:

@@ -20,6 +20,7 @@ that differ in anything but the sea see the same waves.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -79,6 +80,16 @@ def hermite(value, rate, step, times):
 def wave_numbers(angular_frequency, water_depth: float = math.inf) -> np.ndarray:
     """``wave_number`` for an array of angular frequencies."""
     return np.array([wave_number(float(w), water_depth) for w in np.ravel(angular_frequency)]).reshape(np.shape(angular_frequency))
+
+
+@functools.lru_cache(maxsize=32)
+def _grid_wave_numbers(n_fft: int, step: float, water_depth: float, first: int, stop: int) -> np.ndarray:
+    """``wave_numbers`` of the FFT grid's frequencies j dw, j = first .. stop - 1: the cases of a
+    batch share their grid, so each solves the dispersion relation once."""
+    d_omega = 2 * math.pi / (n_fft * step)
+    k = wave_numbers(np.arange(first, stop) * d_omega, water_depth)
+    k.flags.writeable = False
+    return k
 
 
 def depth_attenuation(k, depth, water_depth: float = math.inf):
@@ -342,7 +353,7 @@ class Synthesis:
             omega=omega,
             amplitude=np.sqrt(mean_square),
             phase=phase,
-            wave_number=wave_numbers(omega, sea.water_depth),
+            wave_number=_grid_wave_numbers(n_fft, step, sea.water_depth, int(j[0]), int(j[-1]) + 1)[j - j[0]] if j.size else omega.copy(),
             index=j,
             n_fft=n_fft,
             grid_step=step,
