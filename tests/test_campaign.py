@@ -128,14 +128,19 @@ def test_cases_are_built_once_and_not_shipped_to_workers(tmp_path):
     assert shipped.case(1) == campaign.case(1)
 
 
-def test_chunks_are_written_uncompressed_and_results_compressed(serial):
+def test_chunks_are_written_uncompressed_and_results_compressed_but_for_the_series(serial):
     import netCDF4
+
+    from tlp_ti.dataset import INCOMPRESSIBLE
 
     _, folder, _ = serial
     chunk = next((folder / "chunks").glob("chunk-*.nc"))
     for path, compressed in ((chunk, False), (folder / "results.nc", True)):
         with netCDF4.Dataset(path) as nc:
-            assert nc["surge_series"].filters()["zlib"] is compressed, path
+            assert nc["surge_std"].filters()["zlib"] is compressed, path
+            assert nc["element_x"].filters()["zlib"] is compressed, path
+            for name in INCOMPRESSIBLE:
+                assert nc[name].filters()["zlib"] is False, (path, name)
 
 
 def test_any_case_can_be_recomputed_alone(serial):

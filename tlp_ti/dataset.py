@@ -762,6 +762,12 @@ def _snapshots_on_common_grid(raw) -> np.ndarray:
     return out
 
 
+# Written uncompressed even where a file is compressed: a random sea's decimated series are
+# noise to zlib (with the shuffle filter it saves 18 % of them at five times the write time, the
+# bulk of a campaign's results.nc).
+INCOMPRESSIBLE = frozenset({"surge_series", "top_slope_series"})
+
+
 def _encoding(ds: xr.Dataset, compress: bool = True) -> dict:
     # CF-1.11 section 7.1: a boundary variable has no _FillValue either.
     bounds = {variable.attrs["bounds"] for variable in ds.variables.values() if "bounds" in variable.attrs}
@@ -772,7 +778,7 @@ def _encoding(ds: xr.Dataset, compress: bool = True) -> dict:
             # '<U4') would otherwise cut longer values of a merged file to that width.
             encoding[name] = {"dtype": str}
         if variable.dtype.kind in "fiu" and variable.ndim > 0:
-            encoding[name] = {"zlib": True, "complevel": 4} if compress else {"zlib": False}
+            encoding[name] = {"zlib": True, "complevel": 4} if compress and name not in INCOMPRESSIBLE else {"zlib": False}
             # CF-1.11 section 2.5.1: a coordinate variable has no missing values, so no _FillValue
             # (xarray gives every float variable one unless told not to).
             if name in ds.dims or name in bounds:
@@ -804,8 +810,8 @@ def atomic_output(path):
 
 
 def write_netcdf(ds: xr.Dataset, path, compress: bool = True) -> Path:
-    """Write ``ds`` to ``path`` (netCDF4, zlib-compressed unless ``compress=False``) through a
-    temporary file renamed at the end."""
+    """Write ``ds`` to ``path`` (netCDF4, zlib-compressed unless ``compress=False``; the random
+    sea's decimated series never, see INCOMPRESSIBLE) through a temporary file renamed at the end."""
     path = Path(path)
     encoding = _encoding(ds, compress)
     with atomic_output(path) as temporary:
