@@ -163,6 +163,27 @@ def advance_phase(constants: ti.template(), cos_phase, sin_phase, t_next, surge,
 
 
 @ti.func
+def row_wave_phase(constants: ti.template(), codes: ti.template(), t, surge):
+    """:func:`wave_phase` of a regular-wave row; a random sea's rows take their waves from the
+    table and never read the phase (a libm sin/cos pair saved twice per recorded sample)."""
+    cos_phase = 1.0
+    sin_phase = 0.0
+    if codes[I_WAVE_TABLE] == 0:
+        cos_phase, sin_phase = wave_phase(constants, t, surge)
+    return cos_phase, sin_phase
+
+
+@ti.func
+def row_advance_phase(constants: ti.template(), codes: ti.template(), cos_phase, sin_phase, t_next, surge, surge_next):
+    """:func:`advance_phase` of a regular-wave row (see :func:`row_wave_phase`)."""
+    new_cos = cos_phase
+    new_sin = sin_phase
+    if codes[I_WAVE_TABLE] == 0:
+        new_cos, new_sin = advance_phase(constants, cos_phase, sin_phase, t_next, surge, surge_next)
+    return new_cos, new_sin
+
+
+@ti.func
 def table_position(constants: ti.template(), wave_origin: ti.template(), row, t):
     """The wave table's grid point before t (in the window), the fraction s of its interval at t,
     and the grid step."""
@@ -979,7 +1000,7 @@ def advance(
             next_step = 0
             if first_sample > 0:
                 next_step = (first_sample - 1) * steps_per_sample + 1
-            cos_phase, sin_phase = wave_phase(constants, next_step * dt, surge)
+            cos_phase, sin_phase = row_wave_phase(constants, codes, next_step * dt, surge)
             direction = 0
             candidate = 0.0
             n_reversals = 0
@@ -1007,7 +1028,7 @@ def advance(
                             direction = ti.cast(tracked[0], ti.i32)
                             candidate = tracked[1]
                             n_reversals = ti.cast(tracked[2], ti.i32)
-                    cos_phase, sin_phase = advance_phase(constants, cos_phase, sin_phase, t + dt, surge, new_surge)
+                    cos_phase, sin_phase = row_advance_phase(constants, codes, cos_phase, sin_phase, t + dt, surge, new_surge)
                     velocity_previous = velocity_half
                     velocity_half = new_velocity
                     surge = new_surge
@@ -1015,7 +1036,7 @@ def advance(
                 # The recording step, starting at t = sample * k * dt, with the wave phase evaluated anew.
                 level = sample * steps_per_sample
                 t = level * dt
-                cos_phase, sin_phase = wave_phase(constants, t, surge)
+                cos_phase, sin_phase = row_wave_phase(constants, codes, t, surge)
                 slot = -1
                 if sample == stop_sample - 1:
                     slot = last_snapshot_slot
@@ -1027,7 +1048,7 @@ def advance(
                 # The next plain step's phase evaluated anew, exactly as a launch that starts at the
                 # next sample does: results do not depend on where a run is cut into launches.
                 if steps_per_sample > 1:
-                    cos_phase, sin_phase = wave_phase(constants, (sample * steps_per_sample + 1) * dt, new_surge)
+                    cos_phase, sin_phase = row_wave_phase(constants, codes, (sample * steps_per_sample + 1) * dt, new_surge)
                 energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge
                 if model != STRAIGHT:
                     energy = 0.5 * top_mass * mid_velocity * mid_velocity + count * (
