@@ -8,8 +8,8 @@ statistics only (no time histories); ``--fatigue`` also counts the top connectio
 cycles at every time step; ``--memory-budget`` sets simulate's ``memory_budget`` (MiB);
 ``--statistics`` also computes the per-case random-sea statistics a campaign's chunk computes
 (``random_sea_statistics(ds, spinup=300)``), inside the timing. Reports the wall time of the
-whole ``simulate`` call (with the statistics if asked), the part spent synthesising the waves
-(FFT) and the peak resident memory of the process.
+whole ``simulate`` call (with the statistics if asked), the wall time spent synthesising the waves
+(FFT; the cases' tables are made on several threads) and the peak resident memory of the process.
 """
 
 from __future__ import annotations
@@ -18,6 +18,16 @@ import argparse
 import json
 import resource
 import time
+
+
+def covered(intervals) -> float:
+    """Length of the union of (start, end) intervals."""
+    total, reach = 0.0, -float("inf")
+    for start, end in sorted(intervals):
+        if end > reach:
+            total += end - max(start, reach)
+            reach = end
+    return total
 
 
 def main(argv=None):
@@ -47,14 +57,15 @@ def main(argv=None):
         batch = engine.cases_per_batch(cases, ("curved", "straight"), args.duration, 0.5, history=False, **budget)
         tlp_ti.simulate(cases[:batch], duration=10.0, history_interval=0.5, history=False, fatigue=args.fatigue)
 
-    synthesis_seconds = 0.0
+    # the cases' tables are synthesised on several threads: the wall time they take is the union
+    # of the calls' intervals, not their sum
+    synthesis_intervals = []
     original = packing._wave_table
 
     def timed_wave_table(*arguments):
-        nonlocal synthesis_seconds
         started = time.perf_counter()
         table = original(*arguments)
-        synthesis_seconds += time.perf_counter() - started
+        synthesis_intervals.append((started, time.perf_counter()))
         return table
 
     packing._wave_table = timed_wave_table
@@ -83,7 +94,7 @@ def main(argv=None):
                 "duration_s": args.duration,
                 "steps": steps,
                 "wall_s": round(wall, 2),
-                "wave_synthesis_s": round(synthesis_seconds, 2),
+                "wave_synthesis_s": round(covered(synthesis_intervals), 2),
                 "peak_memory_bytes": peak,
                 "diverged": int(ds.status.sum()),
                 "node_updates_per_s": (args.nodes - 1) * steps * args.cases / wall,
