@@ -293,8 +293,11 @@ def load_node_window(record: ti.types.ndarray(), origins: ti.types.ndarray(), n_
 @ti.kernel
 def read_samples(samples: ti.template(), out: ti.types.ndarray()):
     """Copy the recorded samples of the batch's rows (out's shape) out of the samples field."""
-    for row, sample, output in ti.ndrange(out.shape[0], out.shape[1], out.shape[2]):
-        out[row, sample, output] = samples[row, sample, output]
+    # Rows in parallel, each row's samples serially: contiguous copies, no index division.
+    for row in range(out.shape[0]):
+        for sample in range(out.shape[1]):
+            for output in range(out.shape[2]):
+                out[row, sample, output] = samples[row, sample, output]
 
 
 @ti.func
