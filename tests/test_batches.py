@@ -51,7 +51,14 @@ def test_model_order_and_companions_do_not_change_a_row():
     np.testing.assert_array_equal(both.surge.sel(model="curved").values, curved.surge.sel(model="curved").values)
 
 
-def test_a_diverging_case_is_flagged_and_the_others_finish():
+@pytest.mark.parametrize("launch_work", [None, 20000])
+def test_a_diverging_case_is_flagged_and_the_others_finish(launch_work, monkeypatch):
+    """Also with launches of a few samples each: the kernels write NaN for every sample of a row
+    from its divergence on, in the launch where it diverges and in every later one."""
+    if launch_work is not None:
+        from tlp_ti.engine import launch
+
+        monkeypatch.setattr(launch, "LAUNCH_WORK", launch_work)
     cases = mixed_cases()
     packed = engine.pack(cases, ("curved", "straight"), 60.0, 0.25)
     reference = tlp_ti.dataset.build_dataset(engine.run(packed))
@@ -65,8 +72,10 @@ def test_a_diverging_case_is_flagged_and_the_others_finish():
     diverged = ds.surge.sel(case=1, model="curved")
     onset = float(ds.divergence_time.sel(case=1, model="curved"))
     assert 0 < onset < 60
-    assert np.all(np.isnan(diverged.sel(time=slice(onset, None)).values))
-    assert np.all(np.isfinite(diverged.sel(time=slice(None, onset - 1)).values))
+    for name in OUTPUTS:
+        series = ds[name].sel(case=1, model="curved")
+        assert np.all(np.isnan(series.sel(time=slice(onset, None)).values)), name
+        assert np.all(np.isfinite(series.sel(time=slice(None, onset - 1)).values)), name
     assert np.isnan(ds.divergence_time.sel(case=0)).all()
     for name in OUTPUTS:
         for case in (0, 2):

@@ -93,6 +93,7 @@ from .layout import (
     O_ENERGY,
     O_SURGE_VELOCITY,
     O_TENSION,
+    N_OUTPUT,
     SLOPE_DIVERGENCE_LIMIT,
     SWEEP_LANES,
     N_ROW_FLOAT,
@@ -980,6 +981,9 @@ def advance(
     # The loop runs over the fields' fixed capacity: with a compile-time bound LLVM knows the
     # rows of y and v never overlap, and vectorises the tether passes.
     for row in range(row_float.shape[0]):
+        # The row's steps write samples first_sample .. recorded - 1; the rest of the launch's
+        # samples (a row that had diverged, or diverges now) are NaN, written below.
+        recorded = first_sample
         if row < n_rows and status[row] == 0:
             constants, codes = row_parameters(row_float, row_int, row)
             model = codes[I_MODEL]
@@ -1083,6 +1087,7 @@ def advance(
                     samples[row, out, O_ENERGY] = energy
                     samples[row, out, O_SURGE_VELOCITY] = mid_velocity
                     samples[row, out, O_TENSION] = tension
+                    recorded = sample + 1
                 velocity_previous = velocity_half
                 velocity_half = new_velocity
                 surge = new_surge
@@ -1100,3 +1105,7 @@ def advance(
                 cycle_direction[row] = direction
                 cycle_value[row] = candidate
                 reversal_count[row] = n_reversals
+        if row < n_rows:
+            for sample in range(recorded, stop_sample):
+                for output in ti.static(range(N_OUTPUT)):
+                    samples[row, sample - first_sample, output] = ti.math.nan

@@ -268,7 +268,6 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
     for start, stop, slot in plan:
         if start > 0:
             load_waves(start, stop)
-        fields["samples"].fill(np.nan)
         K.advance(*state, *waves, fields["status"], fields["samples"], fields["snapshots"], rows, start, stop, slot, *counting, *switches)
         if cycles is not None:
             if cycles.keep_reversals:
