@@ -159,7 +159,7 @@ def _samples_per_launch(rows: int) -> int:
     return int(max(16, min(4096, LAUNCH_BUFFER_BYTES // (rows * layout.N_OUTPUT * 8))))
 
 
-def _wave_window(packed: PackedBatch, fields: dict, start: int, stop: int, values: np.ndarray):
+def _wave_window(packed: PackedBatch, start: int, stop: int, values: np.ndarray):
     """Wave-table window of every case of the batch for the launch of samples [start, stop),
     written into ``values`` (case, series, point; zero past a table's end and its series): the
     first grid point of each case's window (cases,)."""
@@ -254,7 +254,7 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
 
     def load_waves(start, stop):
         if random_cases:
-            origins = _wave_window(packed, fields, start, stop, window)
+            origins = _wave_window(packed, start, stop, window)
             # Only the batch's rows are copied, whatever the fields' capacity.
             K.load_wave_window(window, origins, rows, len(packed.models), fields["wave"], fields["wave_origin"])
             if packed.node_record is not None:

@@ -83,8 +83,8 @@ def settings() -> dict:
 
 
 def worker_threads() -> int:
-    """Threads for the work around the kernels (wave synthesis, per-series statistics): those
-    given to :func:`init` as ``threads``, else the cores this process may run on."""
+    """Threads for the work around the kernels (the wave synthesis): those given to
+    :func:`init` as ``threads``, else the cores this process may run on."""
     if _settings is not None and _settings["requested"]["threads"] is not None:
         return _settings["requested"]["threads"]
     try:
