@@ -112,6 +112,8 @@ class LaunchConfig:
 # The tether fields, a tuple passed to the kernels: the shape y at even and at odd time levels
 # (y^n in one, y^{n+1} written to the other) and a recording step's mid-step velocities.
 SHAPE_EVEN, SHAPE_ODD, MID_VELOCITIES = 0, 1, 2
+# Vectors of a plain step's tether pass that go after the platform step (see step_row).
+PASS_GROUPS_AFTER_PLATFORM = 4
 
 
 @ti.func
@@ -430,6 +432,19 @@ def flow_point_step(shape: ti.template(), next_shape: ti.template(), v: ti.templ
 
 
 @ti.func
+def interior_point_step(shape: ti.template(), next_shape: ti.template(), v: ti.template(), row, j, half_laplacian, four_b, dt):
+    """Interior point j's leapfrog step: v^{n+1/2} and y^{n+1} stored, the mid-step velocity returned."""
+    old_velocity = v[row, j]
+    old_position = shape[row, j]
+    rhs = old_velocity + half_laplacian * (shape[row, j - 1] - 2.0 * old_position + shape[row, j + 1])
+    mid_velocity = drag_root(rhs, four_b)
+    new_velocity = 2.0 * mid_velocity - old_velocity
+    v[row, j] = new_velocity
+    next_shape[row, j] = old_position + dt * new_velocity
+    return mid_velocity
+
+
+@ti.func
 def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template(), mid_velocities: ti.template(), snapshots: ti.template(), row, nodes, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
     """One leapfrog step of the tether's interior nodes: y^n (``shape``) -> y^{n+1}
     (``next_shape``), v^{n-1/2} -> v^{n+1/2}.
@@ -450,13 +465,7 @@ def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template
     # platform and the last ghost point, which stays at rest; nothing reads them.
     end = 1 + (nodes - 1 + SWEEP_LANES - 1) // SWEEP_LANES * SWEEP_LANES
     for j in range(1, end):
-        old_velocity = v[row, j]
-        old_position = shape[row, j]
-        rhs = old_velocity + half_laplacian * (shape[row, j - 1] - 2.0 * old_position + shape[row, j + 1])
-        mid_velocity = drag_root(rhs, four_b)
-        new_velocity = 2.0 * mid_velocity - old_velocity
-        v[row, j] = new_velocity
-        next_shape[row, j] = old_position + dt * new_velocity
+        mid_velocity = interior_point_step(shape, next_shape, v, row, j, half_laplacian, four_b, dt)
         if ti.static(diagnostics):
             mid_velocities[row, j] = mid_velocity
     if ti.static(diagnostics):
@@ -864,6 +873,22 @@ def store_top(tether: ti.template(), row, nodes, level, surge):
 
 
 @ti.func
+def pass_part(shape: ti.template(), next_shape: ti.template(), v: ti.template(), row, first, last, half_laplacian, four_b, dt):
+    """Points first .. last - 1 of a plain step's :func:`tether_sweep` (no diagnostics)."""
+    for j in range(first, last):
+        interior_point_step(shape, next_shape, v, row, j, half_laplacian, four_b, dt)
+
+
+@ti.func
+def pass_part_levels(tether: ti.template(), v: ti.template(), row, level, first, last, half_laplacian, four_b, dt):
+    """:func:`pass_part` of the step from time level ``level`` (see :func:`sweep_levels`)."""
+    if (level & 1) == 0:
+        pass_part(tether[SHAPE_EVEN], tether[SHAPE_ODD], v, row, first, last, half_laplacian, four_b, dt)
+    else:
+        pass_part(tether[SHAPE_ODD], tether[SHAPE_EVEN], v, row, first, last, half_laplacian, four_b, dt)
+
+
+@ti.func
 def sweep_levels(tether: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
     """:func:`tether_sweep` of the step from time level ``level``: y^n is in the even or the odd
     shape field, y^{n+1} goes to the other (each branch compiled with its fields fixed, so that
@@ -884,7 +909,7 @@ def step_row(
     row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
     diagnostics: ti.template(), loaded: ti.template(), setdown: ti.template(),
 ):
-    """One time step of a row from time t: the platform, then the tether (unless straight).
+    """One time step of a row from time t: the platform and the tether (unless straight).
     Returns the new platform state, the top slope at t and what the recording step stores."""
     dt = constants[F_DT]
     four_b = constants[F_FOUR_B]
@@ -899,31 +924,44 @@ def step_row(
             point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(constants, codes, wave_origin, row, t, cos_phase, sin_phase)
             top_shift, top_acceleration = point_flow(codes, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
     # The platform step needs only y^n below the top (from the even or the odd shape field, see
-    # sweep_levels), so it goes before the tether's pass.
+    # sweep_levels) and the pass only y^n, so they may go in either order. In plain steps of the
+    # paper's model the pass is split: all but its last PASS_GROUPS_AFTER_PLATFORM vectors, the
+    # platform step, the rest. The platform's chain of dependent operations then runs while the
+    # divide/square-root unit still works through the pass (about 1.05x on a curved row-step in a
+    # regular wave, measured side by side in one process; no change in a random sea).
     below_top = ti.select((level & 1) == 0, tether[SHAPE_EVEN][row, nodes - 1], tether[SHAPE_ODD][row, nodes - 1])
     kinetic = 0.0
     potential = 0.0
+    end = 1 + (nodes - 1 + SWEEP_LANES - 1) // SWEEP_LANES * SWEEP_LANES
+    split = ti.max(1, end - PASS_GROUPS_AFTER_PLATFORM * SWEEP_LANES)
+    if ti.static(not diagnostics and not loaded):
+        if model != STRAIGHT:
+            pass_part_levels(tether, v, row, level, 1, split, half_laplacian, four_b, dt)
     new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
         constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
         top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
     )
-    if model != STRAIGHT:
-        if ti.static(loaded):
-            if is_loaded != 0:
-                if (level & 1) == 0:
-                    kinetic, potential = loaded_sweep(
-                        codes, tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
-                        point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
-                    )
+    if ti.static(not diagnostics and not loaded):
+        if model != STRAIGHT:
+            pass_part_levels(tether, v, row, level, split, end, half_laplacian, four_b, dt)
+    else:
+        if model != STRAIGHT:
+            if ti.static(loaded):
+                if is_loaded != 0:
+                    if (level & 1) == 0:
+                        kinetic, potential = loaded_sweep(
+                            codes, tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
+                            point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
+                        )
+                    else:
+                        kinetic, potential = loaded_sweep(
+                            codes, tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
+                            point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
+                        )
                 else:
-                    kinetic, potential = loaded_sweep(
-                        codes, tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
-                        point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
-                    )
+                    kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics)
             else:
                 kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics)
-        else:
-            kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics)
     acceleration = (new_velocity - velocity_half) / dt
     slope = 0.0
     if is_loaded != 0:
