@@ -924,8 +924,8 @@ def step_row(
             point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(constants, codes, wave_origin, row, t, cos_phase, sin_phase)
             top_shift, top_acceleration = point_flow(codes, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
     # The platform step needs only y^n below the top (from the even or the odd shape field, see
-    # sweep_levels) and the pass only y^n, so they may go in either order. In plain steps of the
-    # paper's model the pass is split: all but its last PASS_GROUPS_AFTER_PLATFORM vectors, the
+    # sweep_levels) and the pass only y^n, so they may go in either order. In plain steps of a
+    # batch without tether loads the pass is split: all but its last PASS_GROUPS_AFTER_PLATFORM vectors, the
     # platform step, the rest. The platform's chain of dependent operations then runs while the
     # divide/square-root unit still works through the pass (about 1.05x on a curved row-step in a
     # regular wave, measured side by side in one process; no change in a random sea).
