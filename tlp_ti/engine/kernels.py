@@ -432,22 +432,19 @@ def flow_point_step(shape: ti.template(), next_shape: ti.template(), v: ti.templ
 
 
 @ti.func
-def interior_point_step(shape: ti.template(), next_shape: ti.template(), v: ti.template(), row, j, half_laplacian, four_b, dt):
-    """Interior point j's leapfrog step: v^{n+1/2} and y^{n+1} stored, the mid-step velocity returned."""
-    old_velocity = v[row, j]
-    old_position = shape[row, j]
-    rhs = old_velocity + half_laplacian * (shape[row, j - 1] - 2.0 * old_position + shape[row, j + 1])
-    mid_velocity = drag_root(rhs, four_b)
-    new_velocity = 2.0 * mid_velocity - old_velocity
-    v[row, j] = new_velocity
-    next_shape[row, j] = old_position + dt * new_velocity
-    return mid_velocity
+def pass_end(nodes):
+    """One past the last point of a tether pass. The pass runs on to a whole number of
+    SWEEP_LANES-wide vectors, over up to SWEEP_LANES - 1 ghost points above the top: no scalar
+    remainder. Ghost point N's new position is replaced by the platform's after the step; the
+    points above it move as a short string between the platform and the last ghost point, which
+    stays at rest; nothing reads them."""
+    return 1 + (nodes - 1 + SWEEP_LANES - 1) // SWEEP_LANES * SWEEP_LANES
 
 
 @ti.func
-def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template(), mid_velocities: ti.template(), snapshots: ti.template(), row, nodes, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
-    """One leapfrog step of the tether's interior nodes: y^n (``shape``) -> y^{n+1}
-    (``next_shape``), v^{n-1/2} -> v^{n+1/2}.
+def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template(), mid_velocities: ti.template(), snapshots: ti.template(), row, nodes, first, last, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
+    """One leapfrog step of the tether's points first .. last - 1 (the whole pass: 1 ..
+    :func:`pass_end` - 1): y^n (``shape``) -> y^{n+1} (``next_shape``), v^{n-1/2} -> v^{n+1/2}.
 
     One pass with no loop-carried dependence, which LLVM vectorises; y^{n+1} goes to another
     field than y^n, so that the next step's shifted loads of the shape do not wait for this
@@ -459,13 +456,14 @@ def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template
     potential = 0.0
     if ti.static(diagnostics):
         potential = shape_diagnostics(shape, snapshots, row, nodes, slot)
-    # The pass runs on to a whole number of SWEEP_LANES-wide vectors, over up to SWEEP_LANES - 1
-    # ghost points above the top: no scalar remainder. Ghost point N's new position is replaced
-    # by the platform's after the step; the points above it move as a short string between the
-    # platform and the last ghost point, which stays at rest; nothing reads them.
-    end = 1 + (nodes - 1 + SWEEP_LANES - 1) // SWEEP_LANES * SWEEP_LANES
-    for j in range(1, end):
-        mid_velocity = interior_point_step(shape, next_shape, v, row, j, half_laplacian, four_b, dt)
+    for j in range(first, last):
+        old_velocity = v[row, j]
+        old_position = shape[row, j]
+        rhs = old_velocity + half_laplacian * (shape[row, j - 1] - 2.0 * old_position + shape[row, j + 1])
+        mid_velocity = drag_root(rhs, four_b)
+        new_velocity = 2.0 * mid_velocity - old_velocity
+        v[row, j] = new_velocity
+        next_shape[row, j] = old_position + dt * new_velocity
         if ti.static(diagnostics):
             mid_velocities[row, j] = mid_velocity
     if ti.static(diagnostics):
@@ -873,32 +871,16 @@ def store_top(tether: ti.template(), row, nodes, level, surge):
 
 
 @ti.func
-def pass_part(shape: ti.template(), next_shape: ti.template(), v: ti.template(), row, first, last, half_laplacian, four_b, dt):
-    """Points first .. last - 1 of a plain step's :func:`tether_sweep` (no diagnostics)."""
-    for j in range(first, last):
-        interior_point_step(shape, next_shape, v, row, j, half_laplacian, four_b, dt)
-
-
-@ti.func
-def pass_part_levels(tether: ti.template(), v: ti.template(), row, level, first, last, half_laplacian, four_b, dt):
-    """:func:`pass_part` of the step from time level ``level`` (see :func:`sweep_levels`)."""
-    if (level & 1) == 0:
-        pass_part(tether[SHAPE_EVEN], tether[SHAPE_ODD], v, row, first, last, half_laplacian, four_b, dt)
-    else:
-        pass_part(tether[SHAPE_ODD], tether[SHAPE_EVEN], v, row, first, last, half_laplacian, four_b, dt)
-
-
-@ti.func
-def sweep_levels(tether: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
+def sweep_levels(tether: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, first, last, level, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
     """:func:`tether_sweep` of the step from time level ``level``: y^n is in the even or the odd
     shape field, y^{n+1} goes to the other (each branch compiled with its fields fixed, so that
     LLVM knows the loads and stores of the pass are distinct and vectorises it)."""
     kinetic = 0.0
     potential = 0.0
     if (level & 1) == 0:
-        kinetic, potential = tether_sweep(tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
+        kinetic, potential = tether_sweep(tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, row, nodes, first, last, half_laplacian, four_b, dt, slot, diagnostics)
     else:
-        kinetic, potential = tether_sweep(tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, row, nodes, half_laplacian, four_b, dt, slot, diagnostics)
+        kinetic, potential = tether_sweep(tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, row, nodes, first, last, half_laplacian, four_b, dt, slot, diagnostics)
     return kinetic, potential
 
 
@@ -932,18 +914,18 @@ def step_row(
     below_top = ti.select((level & 1) == 0, tether[SHAPE_EVEN][row, nodes - 1], tether[SHAPE_ODD][row, nodes - 1])
     kinetic = 0.0
     potential = 0.0
-    end = 1 + (nodes - 1 + SWEEP_LANES - 1) // SWEEP_LANES * SWEEP_LANES
+    end = pass_end(nodes)
     split = ti.max(1, end - PASS_GROUPS_AFTER_PLATFORM * SWEEP_LANES)
     if ti.static(not diagnostics and not loaded):
         if model != STRAIGHT:
-            pass_part_levels(tether, v, row, level, 1, split, half_laplacian, four_b, dt)
+            sweep_levels(tether, v, snapshots, row, nodes, 1, split, level, half_laplacian, four_b, dt, slot, False)
     new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
         constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
         top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
     )
     if ti.static(not diagnostics and not loaded):
         if model != STRAIGHT:
-            pass_part_levels(tether, v, row, level, split, end, half_laplacian, four_b, dt)
+            sweep_levels(tether, v, snapshots, row, nodes, split, end, level, half_laplacian, four_b, dt, slot, False)
     else:
         if model != STRAIGHT:
             if ti.static(loaded):
@@ -959,9 +941,9 @@ def step_row(
                             point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
                         )
                 else:
-                    kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics)
+                    kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, 1, end, level, half_laplacian, four_b, dt, slot, diagnostics)
             else:
-                kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, level, half_laplacian, four_b, dt, slot, diagnostics)
+                kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, 1, end, level, half_laplacian, four_b, dt, slot, diagnostics)
     acceleration = (new_velocity - velocity_half) / dt
     slope = 0.0
     if is_loaded != 0:
