@@ -112,8 +112,8 @@ class LaunchConfig:
 # The tether fields, a tuple passed to the kernels: the shape y at even and at odd time levels
 # (y^n in one, y^{n+1} written to the other) and a recording step's mid-step velocities.
 SHAPE_EVEN, SHAPE_ODD, MID_VELOCITIES = 0, 1, 2
-# Vectors of a plain step's tether pass that go after the platform step (see step_row).
-PASS_GROUPS_AFTER_PLATFORM = 4
+# Where step_row cuts the tether pass: after these sixteenths of its vectors (see step_row).
+PASS_STAGES = (4, 8, 12)
 
 
 @ti.func
@@ -397,16 +397,39 @@ def initialise(
 
 
 @ti.func
-def shape_diagnostics(shape: ti.template(), snapshots: ti.template(), row, nodes, slot):
-    """The sum of the squared segment stretches of the shape y^n, which goes to snapshot ``slot``
-    too (if >= 0)."""
-    potential = 0.0
-    for j in range(1, nodes + 1):
+def stretch_sum(shape: ti.template(), row, first, last, potential):
+    """``potential`` plus the squared stretches of the segments below points first .. last - 1 of
+    the shape y^n, added in order (the sum of all of them is the same whatever the pieces)."""
+    total = potential
+    for j in range(first, last):
         stretch = shape[row, j] - shape[row, j - 1]
-        potential += stretch * stretch
+        total += stretch * stretch
+    return total
+
+
+@ti.func
+def speed_sum(mid_velocities: ti.template(), row, first, last, kinetic):
+    """``kinetic`` plus the squared mid-step velocities of points first .. last - 1, in order."""
+    total = kinetic
+    for j in range(first, last):
+        total += mid_velocities[row, j] * mid_velocities[row, j]
+    return total
+
+
+@ti.func
+def store_snapshot(shape: ti.template(), snapshots: ti.template(), row, nodes, slot):
+    """The shape's interior points into snapshot ``slot`` (if >= 0)."""
     if slot >= 0:
         for j in range(1, nodes):
             snapshots[row, slot, j] = shape[row, j]
+
+
+@ti.func
+def shape_diagnostics(shape: ti.template(), snapshots: ti.template(), row, nodes, slot):
+    """The sum of the squared segment stretches of the shape y^n, which goes to snapshot ``slot``
+    too (if >= 0)."""
+    potential = stretch_sum(shape, row, 1, nodes + 1, 0.0)
+    store_snapshot(shape, snapshots, row, nodes, slot)
     return potential
 
 
@@ -442,20 +465,15 @@ def pass_end(nodes):
 
 
 @ti.func
-def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template(), mid_velocities: ti.template(), snapshots: ti.template(), row, nodes, first, last, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
+def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template(), mid_velocities: ti.template(), row, first, last, half_laplacian, four_b, dt, diagnostics: ti.template()):
     """One leapfrog step of the tether's points first .. last - 1 (the whole pass: 1 ..
     :func:`pass_end` - 1): y^n (``shape``) -> y^{n+1} (``next_shape``), v^{n-1/2} -> v^{n+1/2}.
 
     One pass with no loop-carried dependence, which LLVM vectorises; y^{n+1} goes to another
     field than y^n, so that the next step's shifted loads of the shape do not wait for this
-    step's stores. Returns, when ``diagnostics`` (a compile-time switch, on only in recording
-    steps), the sums of squared mid-step velocities and of squared segment stretches; it then
-    also stores the shape in snapshot ``slot`` (if >= 0). The mid-step velocities are summed in a
-    second loop (a sum inside the pass would keep it from being vectorised)."""
-    kinetic = 0.0
-    potential = 0.0
-    if ti.static(diagnostics):
-        potential = shape_diagnostics(shape, snapshots, row, nodes, slot)
+    step's stores. With ``diagnostics`` (a compile-time switch, on only in recording steps) the
+    mid-step velocities are stored too, for :func:`speed_sum` (a sum inside the pass would keep it
+    from being vectorised)."""
     for j in range(first, last):
         old_velocity = v[row, j]
         old_position = shape[row, j]
@@ -466,10 +484,6 @@ def tether_sweep(shape: ti.template(), next_shape: ti.template(), v: ti.template
         next_shape[row, j] = old_position + dt * new_velocity
         if ti.static(diagnostics):
             mid_velocities[row, j] = mid_velocity
-    if ti.static(diagnostics):
-        for j in range(1, nodes):
-            kinetic += mid_velocities[row, j] * mid_velocities[row, j]
-    return kinetic, potential
 
 
 # Tether loads (tether.loading) -------------------------------------------------------------------
@@ -613,12 +627,28 @@ def straight_load(constants: ti.template(), codes: ti.template(), node_current: 
 
 
 @ti.func
-def platform_step(
-    constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
-    top_stiffness, straight_stiffness, loaded: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
+def platform_forces(constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous):
+    """The first half of :func:`platform_step`: the extrapolated mid-step velocity (the guess)
+    and the Morison force at t linearised about it (none for a prescribed motion)."""
+    guess = 1.5 * velocity_half - 0.5 * velocity_previous
+    inertia = 0.0
+    platform_drag = 0.0
+    drag_slope = 0.0
+    if model != PRESCRIBED:
+        inertia, platform_drag, drag_slope = morison(
+            constants, codes, elements, wave, wave_origin, row, t, cos_phase, sin_phase, guess
+        )
+    return guess, inertia, platform_drag, drag_slope
+
+
+@ti.func
+def platform_advance(
+    constants: ti.template(), codes: ti.template(), row, model, t, surge, velocity_half, below_top, dynamic_mass, top_stiffness, straight_stiffness,
+    loaded: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
+    guess, inertia, platform_drag, drag_slope,
 ):
-    """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force
-    at n, the straight model's load moment I at n (loaded rows, else 0))."""
+    """The second half of :func:`platform_step`: the platform's new state from the forces of
+    :func:`platform_forces`."""
     dt = constants[F_DT]
     new_surge = 0.0
     new_velocity = 0.0
@@ -630,10 +660,6 @@ def platform_step(
         new_velocity = (new_surge - surge) / dt
         mid_velocity = 0.5 * (new_velocity + velocity_half)
     else:
-        guess = 1.5 * velocity_half - 0.5 * velocity_previous
-        inertia, platform_drag, drag_slope = morison(
-            constants, codes, elements, wave, wave_origin, row, t, cos_phase, sin_phase, guess
-        )
         known = inertia + platform_drag - drag_slope * guess
         implicit = 2.0 * dynamic_mass / dt - drag_slope
         is_loaded = 0
@@ -663,6 +689,21 @@ def platform_step(
         new_surge = surge + dt * new_velocity
         hydrodynamic_force = inertia + platform_drag + drag_slope * (mid_velocity - guess)
     return new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment
+
+
+@ti.func
+def platform_step(
+    constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
+    top_stiffness, straight_stiffness, loaded: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
+):
+    """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force
+    at n, the straight model's load moment I at n (loaded rows, else 0))."""
+    guess, inertia, platform_drag, drag_slope = platform_forces(constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous)
+    return platform_advance(
+        constants, codes, row, model, t, surge, velocity_half, below_top, dynamic_mass, top_stiffness, straight_stiffness,
+        loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
+        guess, inertia, platform_drag, drag_slope,
+    )
 
 
 @ti.func
@@ -871,28 +912,61 @@ def store_top(tether: ti.template(), row, nodes, level, surge):
 
 
 @ti.func
-def sweep_levels(tether: ti.template(), v: ti.template(), snapshots: ti.template(), row, nodes, first, last, level, half_laplacian, four_b, dt, slot, diagnostics: ti.template()):
+def sweep_levels(tether: ti.template(), v: ti.template(), row, first, last, level, half_laplacian, four_b, dt, diagnostics: ti.template()):
     """:func:`tether_sweep` of the step from time level ``level``: y^n is in the even or the odd
     shape field, y^{n+1} goes to the other (each branch compiled with its fields fixed, so that
     LLVM knows the loads and stores of the pass are distinct and vectorises it)."""
-    kinetic = 0.0
-    potential = 0.0
     if (level & 1) == 0:
-        kinetic, potential = tether_sweep(tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, row, nodes, first, last, half_laplacian, four_b, dt, slot, diagnostics)
+        tether_sweep(tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], row, first, last, half_laplacian, four_b, dt, diagnostics)
     else:
-        kinetic, potential = tether_sweep(tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, row, nodes, first, last, half_laplacian, four_b, dt, slot, diagnostics)
-    return kinetic, potential
+        tether_sweep(tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], row, first, last, half_laplacian, four_b, dt, diagnostics)
+
+
+@ti.func
+def stretch_levels(tether: ti.template(), row, first, last, level, potential):
+    """:func:`stretch_sum` of y^n at time level ``level`` (the even or the odd shape field)."""
+    total = 0.0
+    if (level & 1) == 0:
+        total = stretch_sum(tether[SHAPE_EVEN], row, first, last, potential)
+    else:
+        total = stretch_sum(tether[SHAPE_ODD], row, first, last, potential)
+    return total
+
+
+# What a step does with the wave phase for the next step (step_row's ``next_phase``): rotate it
+# (plain steps), evaluate it anew at the next time level (a recording step followed by plain
+# steps), or leave it (a recording step followed by a recording step, which evaluates its own).
+PHASE_ROTATE, PHASE_ANEW, PHASE_KEEP = 0, 1, 2
+
+
+@ti.func
+def next_wave_phase(constants: ti.template(), codes: ti.template(), next_phase, level, t, cos_phase, sin_phase, surge, new_surge):
+    """cos and sin of the wave phase of the step after the one from time level ``level``."""
+    new_cos = cos_phase
+    new_sin = sin_phase
+    if next_phase == PHASE_ROTATE:
+        new_cos, new_sin = row_advance_phase(constants, codes, cos_phase, sin_phase, t + constants[F_DT], surge, new_surge)
+    elif next_phase == PHASE_ANEW:
+        new_cos, new_sin = row_wave_phase(constants, codes, (level + 1) * constants[F_DT], new_surge)
+    return new_cos, new_sin
+
+
+@ti.func
+def stage_point(end, sixteenths):
+    """The first point of the pass after ``sixteenths`` / 16 of its vectors."""
+    return 1 + (end - 1) // SWEEP_LANES * sixteenths // 16 * SWEEP_LANES
 
 
 @ti.func
 def step_row(
     constants: ti.template(), codes: ti.template(), elements: ti.template(), tether: ti.template(), v: ti.template(), snapshots: ti.template(),
     wave: ti.template(), wave_origin: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(),
-    row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
+    row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot, next_phase,
     diagnostics: ti.template(), loaded: ti.template(), setdown: ti.template(),
 ):
-    """One time step of a row from time t: the platform and the tether (unless straight).
-    Returns the new platform state, the top slope at t and what the recording step stores."""
+    """One time step of a row from time t: the platform and the tether (unless straight), and the
+    wave phase of the next step (``next_phase``). Returns the new platform state, the top slope at
+    t, what the recording step stores and the next step's wave phase."""
     dt = constants[F_DT]
     four_b = constants[F_FOUR_B]
     tension, half_laplacian, top_stiffness, straight_stiffness = tension_state(constants, codes, surge, setdown)
@@ -905,45 +979,79 @@ def step_row(
             is_loaded = 1
             point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw = flow_context(constants, codes, wave_origin, row, t, cos_phase, sin_phase)
             top_shift, top_acceleration = point_flow(codes, node_current, node_wave, node_table, row, nodes, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw)
-    # The platform step needs only y^n below the top (from the even or the odd shape field, see
-    # sweep_levels) and the pass only y^n, so they may go in either order. In plain steps of a
-    # batch without tether loads the pass is split: all but its last PASS_GROUPS_AFTER_PLATFORM vectors, the
-    # platform step, the rest. The platform's chain of dependent operations then runs while the
-    # divide/square-root unit still works through the pass (about 1.05x on a curved row-step in a
-    # regular wave, measured side by side in one process; no change in a random sea).
     below_top = ti.select((level & 1) == 0, tether[SHAPE_EVEN][row, nodes - 1], tether[SHAPE_ODD][row, nodes - 1])
     kinetic = 0.0
     potential = 0.0
     end = pass_end(nodes)
-    split = ti.max(1, end - PASS_GROUPS_AFTER_PLATFORM * SWEEP_LANES)
-    if ti.static(not diagnostics and not loaded):
-        if model != STRAIGHT:
-            sweep_levels(tether, v, snapshots, row, nodes, 1, split, level, half_laplacian, four_b, dt, slot, False)
-    new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
-        constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
-        top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
-    )
-    if ti.static(not diagnostics and not loaded):
-        if model != STRAIGHT:
-            sweep_levels(tether, v, snapshots, row, nodes, split, end, level, half_laplacian, four_b, dt, slot, False)
-    else:
-        if model != STRAIGHT:
-            if ti.static(loaded):
-                if is_loaded != 0:
-                    if (level & 1) == 0:
-                        kinetic, potential = loaded_sweep(
-                            codes, tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
-                            point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
-                        )
-                    else:
-                        kinetic, potential = loaded_sweep(
-                            codes, tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
-                            point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
-                        )
+    new_surge = 0.0
+    new_velocity = 0.0
+    mid_velocity = 0.0
+    hydrodynamic_force = 0.0
+    load_moment = 0.0
+    new_cos = cos_phase
+    new_sin = sin_phase
+    if is_loaded == 0:
+        # The platform's step is a chain of dependent operations (wave phase -> Morison force ->
+        # new state -> next phase) and the tether pass is bound by the divide/square-root unit;
+        # neither reads what the other writes within the step. The pass is therefore cut into
+        # four pieces with one link of the chain (and, in recording steps, a piece of each energy
+        # sum, in order) after each, so that the core works on both at once (about 1.1x on a
+        # curved row-step in a regular wave, measured side by side in one process).
+        has_pass = model != STRAIGHT
+        first_stage = stage_point(end, PASS_STAGES[0])
+        second_stage = stage_point(end, PASS_STAGES[1])
+        third_stage = stage_point(end, PASS_STAGES[2])
+        if ti.static(diagnostics):
+            if has_pass:
+                if (level & 1) == 0:
+                    store_snapshot(tether[SHAPE_EVEN], snapshots, row, nodes, slot)
                 else:
-                    kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, 1, end, level, half_laplacian, four_b, dt, slot, diagnostics)
-            else:
-                kinetic, potential = sweep_levels(tether, v, snapshots, row, nodes, 1, end, level, half_laplacian, four_b, dt, slot, diagnostics)
+                    store_snapshot(tether[SHAPE_ODD], snapshots, row, nodes, slot)
+        if has_pass:
+            sweep_levels(tether, v, row, 1, first_stage, level, half_laplacian, four_b, dt, diagnostics)
+            if ti.static(diagnostics):
+                potential = stretch_levels(tether, row, 1, first_stage, level, potential)
+        guess, inertia, platform_drag, drag_slope = platform_forces(constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous)
+        if has_pass:
+            sweep_levels(tether, v, row, first_stage, second_stage, level, half_laplacian, four_b, dt, diagnostics)
+            if ti.static(diagnostics):
+                potential = stretch_levels(tether, row, first_stage, second_stage, level, potential)
+                kinetic = speed_sum(tether[MID_VELOCITIES], row, 1, ti.min(first_stage, nodes), kinetic)
+        new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_advance(
+            constants, codes, row, model, t, surge, velocity_half, below_top, dynamic_mass, top_stiffness, straight_stiffness,
+            loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
+            guess, inertia, platform_drag, drag_slope,
+        )
+        if has_pass:
+            sweep_levels(tether, v, row, second_stage, third_stage, level, half_laplacian, four_b, dt, diagnostics)
+            if ti.static(diagnostics):
+                potential = stretch_levels(tether, row, second_stage, third_stage, level, potential)
+                kinetic = speed_sum(tether[MID_VELOCITIES], row, ti.min(first_stage, nodes), ti.min(second_stage, nodes), kinetic)
+        new_cos, new_sin = next_wave_phase(constants, codes, next_phase, level, t, cos_phase, sin_phase, surge, new_surge)
+        if has_pass:
+            sweep_levels(tether, v, row, third_stage, end, level, half_laplacian, four_b, dt, diagnostics)
+            if ti.static(diagnostics):
+                potential = stretch_levels(tether, row, third_stage, nodes + 1, level, potential)
+                kinetic = speed_sum(tether[MID_VELOCITIES], row, ti.min(second_stage, nodes), ti.min(third_stage, nodes), kinetic)
+                kinetic = speed_sum(tether[MID_VELOCITIES], row, ti.min(third_stage, nodes), nodes, kinetic)
+    else:
+        if ti.static(loaded):
+            new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
+                constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
+                top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
+            )
+            if model != STRAIGHT:
+                if (level & 1) == 0:
+                    kinetic, potential = loaded_sweep(
+                        codes, tether[SHAPE_EVEN], tether[SHAPE_ODD], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
+                        point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
+                    )
+                else:
+                    kinetic, potential = loaded_sweep(
+                        codes, tether[SHAPE_ODD], tether[SHAPE_EVEN], v, tether[MID_VELOCITIES], snapshots, node_current, node_wave, node_table, row, nodes, half_laplacian, four_b, constants[F_INERTIA_STEP], dt, slot,
+                        point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, diagnostics,
+                    )
+            new_cos, new_sin = next_wave_phase(constants, codes, next_phase, level, t, cos_phase, sin_phase, surge, new_surge)
     acceleration = (new_velocity - velocity_half) / dt
     slope = 0.0
     if is_loaded != 0:
@@ -952,7 +1060,7 @@ def step_row(
         slope = top_slope(
             model, surge, below_top, constants[F_LENGTH], constants[F_DZ], tension, constants[F_MASS], constants[F_DRAG], acceleration, mid_velocity
         )
-    return new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, straight_stiffness
+    return new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, straight_stiffness, new_cos, new_sin
 
 
 @ti.kernel
@@ -1044,9 +1152,9 @@ def advance(
                 for step_in_block in range(plain_steps):
                     level = first_plain + step_in_block
                     t = level * dt
-                    new_surge, new_velocity, plain_mid, unused_force, plain_slope, unused_below, unused_kinetic, unused_potential, unused_tension, unused_stiffness = step_row(
+                    new_surge, new_velocity, plain_mid, unused_force, plain_slope, unused_below, unused_kinetic, unused_potential, unused_tension, unused_stiffness, cos_next, sin_next = step_row(
                         constants, codes, elements, tether, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
-                        row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, -1,
+                        row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, -1, PHASE_ROTATE,
                         False, loaded, setdown,
                     )
                     if ti.static(cycles):
@@ -1055,27 +1163,32 @@ def advance(
                             direction = ti.cast(tracked[0], ti.i32)
                             candidate = tracked[1]
                             n_reversals = ti.cast(tracked[2], ti.i32)
-                    cos_phase, sin_phase = row_advance_phase(constants, codes, cos_phase, sin_phase, t + dt, surge, new_surge)
+                    cos_phase = cos_next
+                    sin_phase = sin_next
                     velocity_previous = velocity_half
                     velocity_half = new_velocity
                     surge = new_surge
                     store_top(tether, row, nodes, level + 1, surge)
-                # The recording step, starting at t = sample * k * dt, with the wave phase evaluated anew.
+                # The recording step, starting at t = sample * k * dt, with the wave phase evaluated
+                # anew. It evaluates the next plain step's phase anew too, exactly as a launch that
+                # starts at the next sample does: results do not depend on where a run is cut into
+                # launches.
                 level = sample * steps_per_sample
                 t = level * dt
                 cos_phase, sin_phase = row_wave_phase(constants, codes, t, surge)
                 slot = -1
                 if sample == stop_sample - 1:
                     slot = last_snapshot_slot
-                new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, stiffness = step_row(
+                next_phase = PHASE_KEEP
+                if steps_per_sample > 1:
+                    next_phase = PHASE_ANEW
+                new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, stiffness, cos_next, sin_next = step_row(
                     constants, codes, elements, tether, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
-                    row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot,
+                    row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot, next_phase,
                     True, loaded, setdown,
                 )
-                # The next plain step's phase evaluated anew, exactly as a launch that starts at the
-                # next sample does: results do not depend on where a run is cut into launches.
-                if steps_per_sample > 1:
-                    cos_phase, sin_phase = row_wave_phase(constants, codes, (sample * steps_per_sample + 1) * dt, new_surge)
+                cos_phase = cos_next
+                sin_phase = sin_next
                 energy = 0.5 * platform_mass * mid_velocity * mid_velocity + 0.5 * stiffness * surge * surge
                 if model != STRAIGHT:
                     energy = 0.5 * top_mass * mid_velocity * mid_velocity + count * (
