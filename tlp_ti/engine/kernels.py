@@ -995,8 +995,9 @@ def step_row(
         # new state -> next phase) and the tether pass is bound by the divide/square-root unit;
         # neither reads what the other writes within the step. The pass is therefore cut into
         # four pieces with one link of the chain (and, in recording steps, a piece of each energy
-        # sum, in order) after each, so that the core works on both at once (about 1.1x on a
-        # curved row-step in a regular wave, measured side by side in one process).
+        # sum, in order) after each, so that the core works on both at once: a curved row-step in
+        # a regular wave takes 0.93-0.95 of the time of one with the whole platform step in one
+        # place (side by side in one process; benchmarks/RESULTS.md).
         has_pass = model != STRAIGHT
         first_stage = stage_point(end, PASS_STAGES[0])
         second_stage = stage_point(end, PASS_STAGES[1])
