@@ -1033,8 +1033,7 @@ def step_row(
             sweep_levels(tether, v, row, third_stage, end, level, half_laplacian, four_b, dt, diagnostics)
             if ti.static(diagnostics):
                 potential = stretch_levels(tether, row, third_stage, nodes + 1, level, potential)
-                kinetic = speed_sum(tether[MID_VELOCITIES], row, ti.min(second_stage, nodes), ti.min(third_stage, nodes), kinetic)
-                kinetic = speed_sum(tether[MID_VELOCITIES], row, ti.min(third_stage, nodes), nodes, kinetic)
+                kinetic = speed_sum(tether[MID_VELOCITIES], row, ti.min(second_stage, nodes), nodes, kinetic)
     else:
         if ti.static(loaded):
             new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
