@@ -156,7 +156,11 @@ def test_each_bins_fits_do_not_depend_on_the_other_bins():
     for name in ("short_term_location", "short_term_scale", "bootstrap_location", "bootstrap_scale"):
         np.testing.assert_array_equal(first[name].sel(bin=others).values, fewer[name].sel(bin=others).values)
     interleaved = results.isel(case=np.argsort(np.arange(results.sizes["case"]) % 5, kind="stable"))
-    xr.testing.assert_identical(first, lt.long_term_analysis(interleaved, bins, n_bootstrap=20))
+    reordered = lt.long_term_analysis(interleaved, bins, n_bootstrap=20)
+    # the history attribute stamps the second each analysis was made: everything else must match
+    for analysis in (first, reordered):
+        del analysis.attrs["history"]
+    xr.testing.assert_identical(first, reordered)
 
 
 def test_bins_left_unsimulated_are_stated_and_fits_that_failed_are_bounded():
