@@ -294,6 +294,7 @@ class JointModel:
     n_states: int
     source: str = ""
     fitted: dict = field(default_factory=dict)
+    record: SeaStates | None = None  # the record it was fitted to
 
     def height_cdf(self, hs) -> np.ndarray:
         return np.asarray(self.model.marginal_cdf(np.atleast_1d(np.asarray(hs, dtype=float)), dim=0), dtype=float)
@@ -320,12 +321,18 @@ def _virocon():
     return virocon
 
 
-def fit_joint_model(states: SeaStates, model: str = "omae2020") -> JointModel:
-    """Fit virocon's OMAE2020 or DNV Hs-Tz model to a record."""
+def fit_joint_model(states: SeaStates, model: str = "omae2020", height_delta: float | None = None) -> JointModel:
+    """Fit virocon's OMAE2020 or DNV Hs-Tz model to a record.
+
+    ``height_delta``: the OMAE2020 model's exponentiated-Weibull shape delta of Hs, if already
+    found (the record bootstrap's refits find it by a faster search of the same weighted
+    least-squares error, :func:`record_bootstrap.height_delta`); virocon then fits the rest."""
     check_choice("model", model, JOINT_MODELS)
     virocon = _virocon()
     getter = virocon.get_OMAE2020_Hs_Tz if model == "omae2020" else virocon.get_DNVGL_Hs_Tz
     descriptions, fit_descriptions, _ = getter()
+    if height_delta is not None and model == "omae2020":
+        descriptions[0]["distribution"] = virocon.ExponentiatedWeibullDistribution(f_delta=float(height_delta))
     joint = virocon.GlobalHierarchicalModel(descriptions)
     data = np.column_stack([states.significant_height, states.zero_crossing_period])
     with warnings.catch_warnings():
@@ -340,12 +347,14 @@ def fit_joint_model(states: SeaStates, model: str = "omae2020") -> JointModel:
     for index, distribution in enumerate(joint.distributions):
         values = dict(getattr(distribution, "conditional_parameters", None) or vars(distribution))
         for name, value in values.items():
+            if name.startswith("f_"):
+                continue  # a parameter held fixed: its value is the parameter's own
             if isinstance(value, (int, float)) and not isinstance(value, bool):
                 fitted[f"{('hs', 'tz')[index]}_{name}"] = float(value)
             elif isinstance(getattr(value, "parameters", None), dict):
                 for part, coefficient in value.parameters.items():
                     fitted[f"{('hs', 'tz')[index]}_{name}_{part}"] = float(coefficient)
-    return JointModel(joint, model, states.state_duration, states.n_states, states.source, fitted)
+    return JointModel(joint, model, states.state_duration, states.n_states, states.source, fitted, states)
 
 
 def exceedance_probability(return_period, state_duration) -> float:
@@ -468,13 +477,22 @@ __all__ = [
 
 
 
-def site_dataset(states: SeaStates, joint: JointModel, return_periods=(1.0, 100.0), method: str = "iform", n_points: int = 180, seed: int = 0):
+def site_dataset(
+    states: SeaStates, joint: JointModel, return_periods=(1.0, 100.0), method: str = "iform", n_points: int = 180, seed: int = 0, steepness_limit="dnv", gamma=None
+):
     """The site's record and its contours as one Dataset: ``significant_height`` and
     ``zero_crossing_period`` along (``return_period`` in years, ``contour_point``), and the record
-    itself as ``record_significant_height`` / ``record_zero_crossing_period`` along ``sea_state``."""
+    itself as ``record_significant_height`` / ``record_zero_crossing_period`` along ``sea_state``.
+    With a steepness limit: the contours truncated at it (``truncated_significant_height`` /
+    ``truncated_zero_crossing_period`` along ``truncated_point``, NaN past each contour's end)
+    and the limit itself (``steepness_limit_zero_crossing_period``, the shortest Tz, along
+    ``steepness_limit_significant_height``)."""
     import xarray as xr
 
     from ..dataset import provenance, with_attributes
+    from .steepness import DNV_LIMIT, parse_steepness_limit, truncate_contour
+
+    limit = parse_steepness_limit(steepness_limit, "steepness_limit")
 
     if isinstance(return_periods, (int, float)):
         return_periods = [return_periods]
@@ -482,14 +500,23 @@ def site_dataset(states: SeaStates, joint: JointModel, return_periods=(1.0, 100.
     if periods.size == 0:
         raise SiteError("return_period", [], "at least one return period")
     coordinates = np.array([contour(joint, period, method, n_points, seed) for period in periods])
+    truncated = [truncate_contour(c, limit, gamma) for c in coordinates]
+    padded = np.full((periods.size, max(len(t) for t in truncated), 2), np.nan)
+    for index, points in enumerate(truncated):
+        padded[index, : len(points)] = points
+    reference = limit if limit is not None else DNV_LIMIT
+    limit_heights = np.linspace(0.05, 1.25 * float(np.nanmax(coordinates[:, :, 0])), 120)
     ds = xr.Dataset(
         {
             "significant_height": (("return_period", "contour_point"), coordinates[:, :, 0]),
             "zero_crossing_period": (("return_period", "contour_point"), coordinates[:, :, 1]),
+            "truncated_significant_height": (("return_period", "truncated_point"), padded[:, :, 0]),
+            "truncated_zero_crossing_period": (("return_period", "truncated_point"), padded[:, :, 1]),
+            "steepness_limit_zero_crossing_period": ("steepness_limit_significant_height", reference.limiting_zero_crossing_period(limit_heights, gamma)),
             "record_significant_height": ("sea_state", states.significant_height),
             "record_zero_crossing_period": ("sea_state", states.zero_crossing_period),
         },
-        coords={"return_period": periods},
+        coords={"return_period": periods, "steepness_limit_significant_height": limit_heights},
     )
     with_attributes(ds)
     ds.attrs.update(provenance("Sea states of a site: record, joint model of Hs and Tz, environmental contours", "tlp_ti.reliability.site.site_dataset"))
@@ -503,6 +530,9 @@ def site_dataset(states: SeaStates, joint: JointModel, return_periods=(1.0, 100.
             "record_missing_states": states.missing_states,
             "joint_model": joint.kind,
             "contour_method": method,
+            "steepness_limit": limit.name if limit is not None else "none",
+            "steepness_limit_description": (limit or DNV_LIMIT).label + ("" if limit is not None else " (drawn for reference, not applied)"),
+            "record_states_beyond_steepness_limit": int(reference.exceeded(states.significant_height, states.zero_crossing_period, gamma).sum()),
             "contour_exceedance_probability_per_state": np.array([exceedance_probability(p, joint.state_duration) for p in periods]),
             **{f"fitted_{name}": value for name, value in joint.fitted.items()},
         }
