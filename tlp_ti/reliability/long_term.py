@@ -48,15 +48,39 @@ EULER_GAMMA = 0.5772156649015329
 
 @dataclass
 class SeaStateBins:
-    """Bins of (Hs, Tz) with their probability per sea state of ``state_duration`` hours."""
+    """Bins of (Hs, Tz) with their probability per sea state of ``state_duration`` hours.
+
+    Per bin, besides its centre and probability: ``moved_probability``, the part of it moved
+    there from beyond the steepness limit (``steepness_handling = "move"``);
+    ``beyond_steepness_limit``, whether the centre of the bin's cell is steeper than the limit
+    (the limit in force, DNV-RP-C205's when it is off; such a bin is simulated on the limit at
+    its Hs while a limit is in force); ``beyond_record_height``, whether its Hs is above the
+    record's largest; ``outside_record_hull``, whether its (Hs, Tz) lies outside the convex hull
+    of the record's states."""
 
     significant_height: np.ndarray  # (bin,) centre, m
-    zero_crossing_period: np.ndarray  # (bin,) centre, s
+    zero_crossing_period: np.ndarray  # (bin,) s: the centre, or on the steepness limit
     probability: np.ndarray  # (bin,)
     height_edges: np.ndarray
     period_edges: np.ndarray
     state_duration: float  # hours
     left_out: dict = field(default_factory=dict)  # probability outside the bins, by reason
+    moved_probability: np.ndarray | None = None
+    beyond_steepness_limit: np.ndarray | None = None
+    beyond_record_height: np.ndarray | None = None
+    outside_record_hull: np.ndarray | None = None
+    attrs: dict = field(default_factory=dict)  # steepness limit and handling, record extent
+    grid: object = None  # the BinGrid the bins were cut from (None: a scatter table's bins)
+    cell: np.ndarray | None = None  # (bin,) flat index of the bin's cell in the grid
+
+    def __post_init__(self):
+        n = self.probability.size
+        for name in ("moved_probability",):
+            if getattr(self, name) is None:
+                setattr(self, name, np.zeros(n))
+        for name in ("beyond_steepness_limit", "beyond_record_height", "outside_record_hull"):
+            if getattr(self, name) is None:
+                setattr(self, name, np.zeros(n, dtype=bool))
 
     @property
     def n_bins(self) -> int:
@@ -67,6 +91,70 @@ class SeaStateBins:
         return float(sum(self.left_out.values()))
 
 
+STEEPNESS_HANDLINGS = ("move", "cut")
+
+
+@dataclass
+class BinGrid:
+    """The cells of a discretisation: Hs and Tz edges, the Hs slices each probability integrates
+    over, and the steepness limit with its handling (``limit`` None: no limit)."""
+
+    height_edges: np.ndarray
+    period_edges: np.ndarray
+    sub_steps: int
+    limit: object = None  # steepness.SteepnessLimit or None
+    handling: str = "move"
+    gamma: float | None = None
+
+    def slices(self):
+        """(hbin, sub) Hs at the middle of each slice, and (hbin, sub + 1) slice edges."""
+        edges = np.linspace(self.height_edges[:-1], self.height_edges[1:], self.sub_steps + 1, axis=1)
+        return 0.5 * (edges[:, 1:] + edges[:, :-1]), edges
+
+
+def cell_probabilities(joint, grid: BinGrid) -> dict:
+    """The probability per sea state of every (Hs, Tz) cell of ``grid`` under ``joint``, with the
+    steepness limit applied, and what lies outside the cells.
+
+    Each Hs bin is integrated over ``sub_steps`` slices, each slice with the conditional law of
+    Tz at its middle. Below the slice's limiting Tz the states cannot exist: ``"cut"`` removes
+    that probability (``beyond_steepness_limit``), ``"move"`` adds it to the cell that holds the
+    limiting Tz, so that the law of Hs is unchanged. Returns ``probability`` and ``moved``
+    (hbin, tbin) and the scalars ``height_beyond_grid``, ``period_beyond_grid``,
+    ``beyond_steepness_limit`` (probability cut)."""
+    slice_height, slice_edges = grid.slices()
+    slice_cdf = joint.height_cdf(slice_edges.ravel()).reshape(slice_edges.shape)
+    slice_probability = np.diff(slice_cdf, axis=1)
+    edges = grid.period_edges
+    heights = np.repeat(slice_height.ravel(), edges.size)
+    periods = np.tile(edges, slice_height.size)
+    conditional = joint.period_cdf(periods, heights).reshape(*slice_height.shape, edges.size)
+    moved = np.zeros((slice_height.shape[0], edges.size - 1))
+    cut = 0.0
+    if grid.limit is not None:
+        limiting = grid.limit.limiting_zero_crossing_period(slice_height.ravel(), grid.gamma).reshape(slice_height.shape)
+        below = joint.period_cdf(limiting.ravel(), slice_height.ravel()).reshape(slice_height.shape)
+        conditional = np.maximum(conditional, below[..., None])
+        if grid.handling == "move":
+            # The cell that holds the limiting Tz (the first cell if the limit lies below the
+            # grid); a limit above the grid's top moves the probability out of the grid.
+            cell = np.clip(np.searchsorted(edges, limiting, side="right") - 1, 0, edges.size - 1)
+            inside = cell < edges.size - 1
+            weight = slice_probability * below * inside
+            np.add.at(moved, (np.repeat(np.arange(slice_height.shape[0]), grid.sub_steps)[inside.ravel()], cell.ravel()[inside.ravel()]), weight.ravel()[inside.ravel()])
+        else:
+            cut = float((slice_probability * below).sum())
+    probability = (slice_probability[:, :, None] * np.diff(conditional, axis=2)).sum(axis=1) + moved
+    inside_height = float(slice_cdf[-1, -1] - slice_cdf[0, 0])
+    return {
+        "probability": probability,
+        "moved": moved,
+        "height_beyond_grid": float(1.0 - slice_cdf[-1, -1]),
+        "period_beyond_grid": float(max(inside_height - cut - probability.sum(), 0.0)),
+        "beyond_steepness_limit": cut,
+    }
+
+
 def discretise(
     joint: JointModel,
     return_period=100.0,
@@ -74,6 +162,10 @@ def discretise(
     period_step=0.5,
     relative_left_out=0.01,
     sub_steps: int = 8,
+    steepness_limit="dnv",
+    steepness_handling: str = "move",
+    gamma=None,
+    cover=(),
 ) -> SeaStateBins:
     """Bins of the fitted joint model, extended beyond the data to where the ``return_period``
     value is decided.
@@ -83,62 +175,163 @@ def discretise(
     marginal quantile), Tz outside the grid (conditional quantiles at every Hs), and the least
     probable bins, which are dropped. Bin probabilities integrate the conditional Tz law over
     ``sub_steps`` slices of each Hs bin.
+
+    ``steepness_limit`` ("dnv", "none" or a constant Sp, :mod:`.steepness`) and
+    ``steepness_handling``: the probability of states steeper than the limit is moved along Tz
+    to the limit at the same Hs ("move", the default) or removed and reported as left out
+    ("cut"). Moving is the right default for a load extreme: the record constrains how often an
+    Hs occurs far better than the fitted tail of Tz given Hs, and a sea cannot be steeper than
+    breaking allows, so a state of that Hs occurs at the limit -- the law of Hs, and the N-year
+    Hs, stay those of the fitted model, and the probability sits at the steepest seas that can
+    exist, which load a TLP at least as hard as longer seas of the same Hs. Cutting also removes
+    probability of Hs itself, which nothing in the record supports. Bins whose centre is beyond
+    the limit are simulated on the limit at their Hs.
+
+    ``cover``: other joint models (refits of a bootstrap, another model family) whose N-year
+    region the grid must reach as well; a bin is kept if any of the models needs it.
     """
+    from .steepness import parse_steepness_limit
+
     alpha = exceedance_probability(return_period, joint.state_duration)
     height_step = check_number("height_step", height_step, unit="m", gt=0, le=5)
     period_step = check_number("period_step", period_step, unit="s", gt=0, le=5)
     relative_left_out = check_number("relative_left_out", relative_left_out, gt=0, lt=1)
     sub_steps = check_integer("sub_steps", sub_steps, ge=1, le=64)
+    limit = parse_steepness_limit(steepness_limit, "steepness_limit")
+    steepness_handling = check_choice("steepness_handling", steepness_handling, STEEPNESS_HANDLINGS)
+    if gamma is not None:
+        gamma = check_number("gamma", gamma, ge=1.0, le=7.0)
     budget = relative_left_out * alpha / 3.0
     if budget < SMALLEST_EXCEEDANCE:
         raise SiteError("relative_left_out", relative_left_out, f">= {3 * SMALLEST_EXCEEDANCE / alpha:.3g} for a {return_period:g}-year value")
-    height_max = float(joint.height_quantile(1.0 - budget)[0])
+    models = [joint, *cover]
+    height_max = max(float(model.height_quantile(1.0 - budget)[0]) for model in models)
     if not math.isfinite(height_max):
         raise SiteError("return_period", return_period, "a return period whose Hs the joint model can give (its quantile is not finite)")
     _check_grid_size("height_step", height_step, height_max, "m")
     height_edges = np.arange(0.0, math.ceil(height_max / height_step) * height_step + 0.5 * height_step, height_step)
-    # Slices of each Hs bin: their probability and the Hs at their middle.
-    slice_edges = np.linspace(height_edges[:-1], height_edges[1:], sub_steps + 1, axis=1)  # (hbin, sub+1)
-    slice_cdf = joint.height_cdf(slice_edges.ravel()).reshape(slice_edges.shape)
-    slice_probability = np.diff(slice_cdf, axis=1)
-    slice_height = 0.5 * (slice_edges[:, 1:] + slice_edges[:, :-1])
-    low = joint.period_quantile(np.full(slice_height.size, budget / 2.0), slice_height.ravel())
-    high = joint.period_quantile(np.full(slice_height.size, 1.0 - budget / 2.0), slice_height.ravel())
+    grid = BinGrid(height_edges, np.zeros(0), sub_steps, limit, steepness_handling, gamma)
+    slice_height = grid.slices()[0].ravel()
+    lows, highs = [], []
+    for model in models:
+        lows.append(model.period_quantile(np.full(slice_height.size, budget / 2.0), slice_height))
+        highs.append(model.period_quantile(np.full(slice_height.size, 1.0 - budget / 2.0), slice_height))
+    low, high = np.concatenate(lows), np.concatenate(highs)
     if not (np.isfinite(low).all() and np.isfinite(high).all()):
         raise SiteError("relative_left_out", relative_left_out, "a fraction whose Tz quantiles the joint model can give")
-    _check_grid_size("period_step", period_step, float(np.max(high) - np.min(low)), "s")
+    top = float(np.max(high))
+    if limit is not None:
+        # The grid reaches the limit at every Hs, so that the probability moved to it stays inside.
+        top = max(top, float(np.max(limit.limiting_zero_crossing_period(slice_height, gamma))) + period_step)
+    _check_grid_size("period_step", period_step, top - float(np.min(low)), "s")
     period_edges = np.arange(
         math.floor(np.nanmin(low) / period_step) * period_step,
-        math.ceil(np.nanmax(high) / period_step) * period_step + 0.5 * period_step,
+        math.ceil(top / period_step) * period_step + 0.5 * period_step,
         period_step,
     )
-    period_edges = period_edges[period_edges >= 0.0]
-    heights = np.repeat(slice_height.ravel(), period_edges.size)
-    periods = np.tile(period_edges, slice_height.size)
-    conditional = joint.period_cdf(periods, heights).reshape(*slice_height.shape, period_edges.size)
-    probability = (slice_probability[:, :, None] * np.diff(conditional, axis=2)).sum(axis=1)  # (hbin, tbin)
-    inside_height = float(slice_cdf[-1, -1] - slice_cdf[0, 0])
-    left_out = {
-        "height_beyond_grid": float(1.0 - slice_cdf[-1, -1]),
-        "period_beyond_grid": float(max(inside_height - probability.sum(), 0.0)),
-    }
+    grid.period_edges = period_edges[period_edges >= 0.0]
+    cells = [cell_probabilities(model, grid) for model in models]
+    probability = cells[0]["probability"]
+    left_out = {key: cells[0][key] for key in ("height_beyond_grid", "period_beyond_grid")}
+    if limit is not None and steepness_handling == "cut":
+        left_out["beyond_steepness_limit"] = cells[0]["beyond_steepness_limit"]
+    keep = np.zeros(probability.size, dtype=bool)
+    for cell in cells:
+        flat = cell["probability"].ravel()
+        order = np.argsort(flat, kind="stable")
+        dropped = order[np.cumsum(flat[order]) <= budget]
+        needed = flat > 0
+        needed[dropped] = False
+        keep |= needed
     flat = probability.ravel()
-    order = np.argsort(flat, kind="stable")
-    dropped = order[np.cumsum(flat[order]) <= budget]
-    keep = np.ones(flat.size, dtype=bool)
-    keep[dropped] = False
     keep &= flat > 0
     left_out["improbable_bins"] = float(flat[~keep].sum())
     h_index, t_index = np.unravel_index(np.nonzero(keep)[0], probability.shape)
+    return _bins_on_grid(joint, grid, h_index, t_index, flat[keep], cells[0]["moved"].ravel()[keep], left_out)
+
+
+def _bins_on_grid(joint, grid: BinGrid, h_index, t_index, probability, moved, left_out) -> SeaStateBins:
+    from .steepness import DNV_LIMIT
+
+    height_edges, period_edges = grid.height_edges, grid.period_edges
+    hs = 0.5 * (height_edges[h_index] + height_edges[h_index + 1])
+    tz = 0.5 * (period_edges[t_index] + period_edges[t_index + 1])
+    reference = grid.limit if grid.limit is not None else DNV_LIMIT
+    beyond = reference.exceeded(hs, tz, grid.gamma)
+    if grid.limit is not None:
+        tz = np.where(beyond, grid.limit.limiting_zero_crossing_period(hs, grid.gamma), tz)
+    extent = record_extent(getattr(joint, "record", None))
+    attrs = {
+        "steepness_limit": grid.limit.name if grid.limit is not None else "none",
+        "steepness_limit_description": grid.limit.label if grid.limit is not None else "none (DNV-RP-C205's limit is the reference for the share beyond it)",
+        "steepness_handling": grid.handling if grid.limit is not None else "none",
+        **extent.attrs(),
+    }
     return SeaStateBins(
-        significant_height=0.5 * (height_edges[h_index] + height_edges[h_index + 1]),
-        zero_crossing_period=0.5 * (period_edges[t_index] + period_edges[t_index + 1]),
-        probability=flat[keep],
+        significant_height=hs,
+        zero_crossing_period=tz,
+        probability=probability,
         height_edges=height_edges,
         period_edges=period_edges,
         state_duration=joint.state_duration,
         left_out=left_out,
+        moved_probability=moved,
+        beyond_steepness_limit=beyond,
+        beyond_record_height=extent.beyond_height(hs),
+        outside_record_hull=extent.outside_hull(hs, 0.5 * (period_edges[t_index] + period_edges[t_index + 1])),
+        attrs=attrs | {"gamma": grid.gamma if grid.gamma is not None else "DNV default"},
+        grid=grid,
+        cell=h_index * (period_edges.size - 1) + t_index,
     )
+
+
+@dataclass
+class RecordExtent:
+    """Where a record's sea states lie: its largest Hs and the convex hull of its (Hs, Tz)."""
+
+    largest_height: float = math.inf
+    hull: object = None  # scipy.spatial.Delaunay of the hull's vertices, or None
+
+    def beyond_height(self, hs) -> np.ndarray:
+        return np.asarray(hs, dtype=float) > self.largest_height
+
+    def outside_hull(self, hs, tz) -> np.ndarray:
+        hs = np.asarray(hs, dtype=float)
+        if self.hull is None:
+            return np.zeros(hs.shape, dtype=bool)
+        return self.hull.find_simplex(np.column_stack([hs.ravel(), np.asarray(tz, dtype=float).ravel()])).reshape(hs.shape) < 0
+
+    def attrs(self) -> dict:
+        return {"record_largest_significant_height": self.largest_height} if math.isfinite(self.largest_height) else {}
+
+
+def record_extent(record) -> RecordExtent:
+    """The extent of a record of sea states (None: no record, nothing is beyond it)."""
+    if record is None:
+        return RecordExtent()
+    import scipy.spatial
+
+    points = np.column_stack([record.significant_height, record.zero_crossing_period])
+    hull = scipy.spatial.ConvexHull(points)
+    return RecordExtent(float(points[:, 0].max()), scipy.spatial.Delaunay(points[hull.vertices]))
+
+
+def reweighted_bins(bins: SeaStateBins, joint) -> tuple[np.ndarray, dict]:
+    """The probability of the *same* bins under another joint model (a refit, another model
+    family), on the grid and with the steepness handling the bins were made with: (bin,)
+    probabilities and what that model puts outside them (by reason, as ``left_out``)."""
+    grid = bins.grid
+    if grid is None:
+        raise SiteError("bins", "bins without their grid", "bins made by long_term.discretise (a scatter table's bins cannot be re-weighted)")
+    cells = cell_probabilities(joint, grid)
+    index = bins.cell
+    flat = cells["probability"].ravel()
+    probability = np.zeros(bins.n_bins)
+    valid = index >= 0
+    probability[valid] = flat[index[valid]]
+    left_out = {key: cells[key] for key in ("height_beyond_grid", "period_beyond_grid", "beyond_steepness_limit")}
+    left_out["outside_bins"] = float(max(flat.sum() - probability.sum(), 0.0))
+    return probability, left_out
 
 
 # Bins along one axis of the discretised joint model, at most.
@@ -154,16 +347,24 @@ def scatter_bins(table: ScatterTable) -> SeaStateBins:
     """A scatter table's occupied bins as long-term bins (nothing left out inside the table; the
     table says nothing beyond itself). An Hs x Tp table's bins get the Tz of their centre
     (:meth:`ScatterTable.zero_crossing_centres`); their period edges stay those of Tp."""
+    from .steepness import DNV_LIMIT
+
     probability = table.probability
     h_index, t_index = np.nonzero(probability > 0)
+    hs = table.height_centres[h_index]
+    tz = table.zero_crossing_centres()[h_index, t_index]
     return SeaStateBins(
-        significant_height=table.height_centres[h_index],
-        zero_crossing_period=table.zero_crossing_centres()[h_index, t_index],
+        significant_height=hs,
+        zero_crossing_period=tz,
         probability=probability[h_index, t_index],
         height_edges=ScatterTable.edges(table.height_centres),
         period_edges=ScatterTable.edges(table.period_centres),
         state_duration=table.state_duration,
         left_out={"beyond_table": 0.0},
+        # Occurred states are not cut: the flag only says which bins' centres are steeper than
+        # DNV-RP-C205's limit.
+        beyond_steepness_limit=DNV_LIMIT.exceeded(hs, tz),
+        attrs={"steepness_limit": "none", "steepness_handling": "none", "steepness_limit_description": "none: a scatter table holds states that occurred"},
     )
 
 
@@ -267,10 +468,26 @@ def long_term_analysis(
     seed: int = 0,
     load_points: int = 200,
     loads=None,
+    record_probabilities=None,
+    joint_model_probabilities=None,
 ) -> xr.Dataset:
     """The long-term distribution of the connection load from a statistics-mode run whose cases
     carry the coordinate ``bin`` (index into ``bins``); ``simulated_window`` (s) must be an
     attribute of ``results`` (the duration analysed per case, after the spin-up).
+
+    ``record_probabilities`` (refit, bin): the same bins' probabilities under joint models
+    refitted to bootstrap resamples of the record (:func:`record_bootstrap.refit_probabilities`).
+    With them, each N-year load has three intervals: over the seeds only (``n_year_load_low`` /
+    ``_high``), over the joint model only (``n_year_load_joint_low`` / ``_high``: the bins' fits,
+    the refits' weights) and over both (``n_year_load_both_low`` / ``_high``: refit k's weights
+    with seed resample k, cycling through the seed resamples). ``joint_model_probabilities``
+    (name -> (bin,)): other joint models re-weighting the same bins, side by side in
+    ``n_year_load_by_joint_model``.
+
+    Every N-year load also carries the share of its exceedance that comes from bins beyond the
+    steepness limit (their cells' centres; DNV-RP-C205's limit when none is in force), from
+    probability moved to the limit, from bins above the record's largest Hs and from bins
+    outside the convex hull of the record's states.
 
     Returns per model: the Gumbel fit of every bin, the exceedance curve per sea state and per
     year against load, the N-year load per return period with a bootstrap interval over the
@@ -329,6 +546,44 @@ def long_term_analysis(
                 draws = draws[np.isfinite(draws)]
                 if draws.size:
                     low[m, r], high[m, r] = np.quantile(draws, [(1 - confidence) / 2, (1 + confidence) / 2])
+    flags = {
+        "share_beyond_steepness_limit": bins.beyond_steepness_limit.astype(float),
+        "share_moved_to_steepness_limit": np.divide(bins.moved_probability, bins.probability, out=np.zeros(n), where=bins.probability > 0),
+        "share_beyond_record_height": bins.beyond_record_height.astype(float),
+        "share_outside_record_hull": bins.outside_record_hull.astype(float),
+    }
+    shares = {name: np.nansum(contribution * weight, axis=-1) for name, weight in flags.items()}
+    for name in shares:
+        shares[name] = np.where(np.isfinite(values_n_year), shares[name], np.nan)
+    interval = {name: np.full_like(values_n_year, np.nan) for name in ("joint_low", "joint_high", "both_low", "both_high")}
+    record_refits = 0
+    if record_probabilities is not None:
+        refits = np.asarray(record_probabilities, dtype=float) * simulated
+        record_refits = refits.shape[0]
+        quantiles = [(1 - confidence) / 2, (1 + confidence) / 2]
+        for m in range(len(models)):
+            for r, target in enumerate(targets):
+                joint_draws = np.array([n_year_value(refits[k], location[m], scale[m], target, power) for k in range(record_refits)])
+                joint_draws = joint_draws[np.isfinite(joint_draws)]
+                if joint_draws.size:
+                    interval["joint_low"][m, r], interval["joint_high"][m, r] = np.quantile(joint_draws, quantiles)
+                if n_bootstrap:
+                    both_draws = np.array(
+                        [
+                            n_year_value(refits[k], bootstrap_location[m, k % n_bootstrap], bootstrap_scale[m, k % n_bootstrap], target, power)
+                            for k in range(record_refits)
+                        ]
+                    )
+                    both_draws = both_draws[np.isfinite(both_draws)]
+                    if both_draws.size:
+                        interval["both_low"][m, r], interval["both_high"][m, r] = np.quantile(both_draws, quantiles)
+    alternatives = dict(joint_model_probabilities or {})
+    by_joint_model = np.full((len(models), len(alternatives), return_periods.size), np.nan)
+    for a, weights in enumerate(alternatives.values()):
+        weights = np.asarray(weights, dtype=float) * simulated
+        for m in range(len(models)):
+            for r, target in enumerate(targets):
+                by_joint_model[m, a, r] = n_year_value(weights, location[m], scale[m], target, power)
     if loads is None:
         top = np.nanmax(values_n_year) if np.isfinite(values_n_year).any() else float(np.nanmax(load.values))
         loads = np.linspace(float(np.nanmin(load.values)), 1.3 * top, load_points)
@@ -359,9 +614,20 @@ def long_term_analysis(
             "exceedance_contribution": (("model", "return_period", "bin"), contribution),
             "bootstrap_location": (("model", "bootstrap", "bin"), bootstrap_location),
             "bootstrap_scale": (("model", "bootstrap", "bin"), bootstrap_scale),
+            "bin_moved_probability": ("bin", bins.moved_probability),
+            "bin_beyond_steepness_limit": ("bin", bins.beyond_steepness_limit.astype(np.int8)),
+            "bin_beyond_record_height": ("bin", bins.beyond_record_height.astype(np.int8)),
+            "bin_outside_record_hull": ("bin", bins.outside_record_hull.astype(np.int8)),
+            **{name: (("model", "return_period"), value) for name, value in shares.items()},
         },
         coords={"model": models, "return_period": return_periods, "bin": np.arange(n), "load": loads, "bootstrap": np.arange(n_bootstrap)},
     )
+    if record_probabilities is not None:
+        for name, value in interval.items():
+            ds[f"n_year_load_{name}"] = (("model", "return_period"), value)
+    if alternatives:
+        ds = ds.assign_coords(joint_model=("joint_model", np.array(list(alternatives), dtype=str)))
+        ds["n_year_load_by_joint_model"] = (("model", "joint_model", "return_period"), by_joint_model)
     ds.attrs.update(provenance("Long-term distribution of the tether-top connection load", "tlp_ti.reliability.long_term.long_term_analysis"))
     ds.attrs.update(
         {
@@ -374,6 +640,8 @@ def long_term_analysis(
             "n_bootstrap": n_bootstrap,
             "left_out_not_simulated": not_simulated,
             **{f"left_out_{reason}": value for reason, value in bins.left_out.items()},
+            **{key: value for key, value in bins.attrs.items() if value is not None},
+            "record_refits": record_refits,
         }
     )
     if "tether_count" in results.coords and np.unique(results["tether_count"].values).size == 1:
@@ -384,12 +652,16 @@ def long_term_analysis(
     return ds
 
 
-def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9) -> xr.Dataset:
+def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9, n_bootstrap: int = 200, confidence: float = 0.9, seed: int = 0) -> xr.Dataset:
     """Design loads by the contour method from a statistics-mode run whose cases carry the
     coordinates ``contour_point`` and ``return_period``: per point and model, the Gumbel fit of
     the maxima and its ``fractile`` for a sea state of ``state_duration`` hours; the design value
-    is the largest over the points of each return period."""
+    is the largest over the points of each return period. ``design_load_low`` / ``_high``: its
+    interval over the seeds (each point's seeds resampled with replacement from a stream of its
+    own, the fits and the largest fractile recomputed; ``n_bootstrap`` resamples)."""
     fractile = check_number("fractile", fractile, gt=0, lt=1)
+    n_bootstrap = check_integer("n_bootstrap", n_bootstrap, ge=0, le=100000)
+    confidence = check_number("confidence", confidence, gt=0, lt=1)
     window = float(results.attrs["simulated_window"])
     power = float(state_duration) * 3600.0 / window
     load = connection_load(results)
@@ -400,6 +672,8 @@ def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9)
     scale = np.full_like(location, np.nan)
     hs = np.full((periods.size, points), np.nan)
     tz = np.full_like(hs, np.nan)
+    design_low = np.full((len(models), periods.size), np.nan)
+    design_high = np.full_like(design_low, np.nan)
     for r, period in enumerate(periods):
         cases = results["return_period"].values == period
         index = results["contour_point"].values[cases].astype(np.int64)
@@ -408,6 +682,22 @@ def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9)
         for m, model in enumerate(models):
             maxima = by_realization(load.sel(model=model, drop=True).isel(case=np.flatnonzero(cases)), index, points).values
             location[m, r], scale[m, r] = gumbel_fit(maxima)
+            if n_bootstrap:
+                resampled = np.full((n_bootstrap,) + maxima.shape, np.nan)
+                for k in range(points):
+                    valid = maxima[k][np.isfinite(maxima[k])]
+                    if valid.size:
+                        rng = np.random.default_rng([seed, r, k])
+                        resampled[:, k, : valid.size] = valid[rng.integers(0, valid.size, size=(n_bootstrap, valid.size))]
+                boot_location, boot_scale = gumbel_fit(resampled)
+                degenerate = ~np.isfinite(boot_location)
+                boot_location = np.where(degenerate, location[m, r], boot_location)
+                boot_scale = np.where(degenerate, scale[m, r], boot_scale)
+                boot_fractile = state_location(boot_location, boot_scale, power) - boot_scale * np.log(-np.log(fractile))
+                boot_design = np.nanmax(np.where(np.isfinite(boot_fractile), boot_fractile, -np.inf), axis=1)
+                boot_design = boot_design[np.isfinite(boot_design)]
+                if boot_design.size:
+                    design_low[m, r], design_high[m, r] = np.quantile(boot_design, [(1 - confidence) / 2, (1 + confidence) / 2])
     fractile_load = state_location(location, scale, power) - scale * np.log(-np.log(fractile))
     design = np.nanmax(np.where(np.isfinite(fractile_load), fractile_load, -np.inf), axis=2)
     design = np.where(np.isfinite(design), design, np.nan)
@@ -419,12 +709,45 @@ def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9)
             "short_term_scale": (("model", "return_period", "contour_point"), scale),
             "fractile_load": (("model", "return_period", "contour_point"), fractile_load),
             "design_load": (("model", "return_period"), design),
+            "design_load_low": (("model", "return_period"), design_low),
+            "design_load_high": (("model", "return_period"), design_high),
         },
         coords={"model": models, "return_period": periods, "contour_point": np.arange(points)},
     )
     ds.attrs.update(provenance("Contour-method design load of the tether-top connection", "tlp_ti.reliability.long_term.contour_analysis"))
-    ds.attrs.update({"method": "contour", "fractile": fractile, "state_duration_hours": float(state_duration), "simulated_window_s": window})
+    ds.attrs.update(
+        {
+            "method": "contour",
+            "fractile": fractile,
+            "state_duration_hours": float(state_duration),
+            "simulated_window_s": window,
+            "n_bootstrap": n_bootstrap,
+            "confidence": confidence,
+        }
+    )
     return with_attributes(ds)
+
+
+def matching_fractile(contour: xr.Dataset, long_term: xr.Dataset) -> xr.DataArray:
+    """Per model and return period, the fractile of the state maximum at which the contour
+    method's design value equals the long-term N-year load: the design value at fractile p is
+    ``max_k q_k(p)`` over the contour points, which stays below x exactly while p stays below
+    ``min_k G_k(x)`` (G_k the state-maximum law at point k), so the matching fractile is
+    ``min_k G_k(x_LT)``. Published comparisons state the contour method this way: a fractile
+    above the one used means the contour design was unconservative."""
+    power = float(contour.attrs["state_duration_hours"]) * 3600.0 / float(contour.attrs["simulated_window_s"])
+    periods = [p for p in contour["return_period"].values if p in long_term["return_period"].values]
+    values = np.full((contour.sizes["model"], len(periods)), np.nan)
+    for m, model in enumerate(contour["model"].values):
+        for r, period in enumerate(periods):
+            x = float(long_term["n_year_load"].sel(model=model, return_period=period))
+            location = contour["short_term_location"].sel(model=model, return_period=period).values
+            scale = contour["short_term_scale"].sel(model=model, return_period=period).values
+            z = (x - state_location(location, scale, power)) / scale
+            cdf = np.exp(-np.exp(-z[np.isfinite(z)]))
+            if cdf.size and math.isfinite(x):
+                values[m, r] = float(cdf.min())
+    return xr.DataArray(values, dims=("model", "return_period"), coords={"model": contour["model"].values, "return_period": periods}, name="matching_fractile", attrs=attributes("matching_fractile"))
 
 
 def failure_probability(
@@ -569,12 +892,31 @@ def simulate_sea_states(cases, coordinates, window=3600.0, spinup=600.0, models=
     return ds
 
 
-def important_bins(long_term: xr.Dataset, share: float = 0.99) -> np.ndarray:
+def _weighted_contributions(long_term: xr.Dataset, weights) -> list:
+    """Per model, each bin's share of the longest return period's exceedance with the bins
+    weighted by ``weights`` (another joint model's probabilities) instead of their own."""
+    power = float(long_term.attrs["window_to_state_power"])
+    target = float(np.atleast_1d(long_term["n_year_load"].attrs["exceedance_probability_per_state"])[-1])
+    weights = np.asarray(weights, dtype=float) * (long_term["bin_seeds"].values > 0)
+    rows = []
+    for model in long_term["model"].values:
+        location = long_term["short_term_location"].sel(model=model).values
+        scale = long_term["short_term_scale"].sel(model=model).values
+        value = n_year_value(weights, location, scale, target, power)
+        if math.isfinite(value):
+            part = weights * survival(value, location, scale, power)
+            rows.append(part / part.sum())
+    return rows
+
+
+def important_bins(long_term: xr.Dataset, share: float = 0.99, weight_sets=()) -> np.ndarray:
     """Bins that together make ``share`` of the exceedance of the longest return period's load,
     for any model (the bins ranked by their share, largest first), and their neighbours in Hs
     and Tz: a pilot of a few seeds can miss a bin whose seeds happened to agree (a small fitted
-    scale, a tail too light), but not its whole neighbourhood."""
-    contribution = long_term["exceedance_contribution"].isel(return_period=-1).values
+    scale, a tail too light), but not its whole neighbourhood. ``weight_sets``: other weights
+    of the same bins (refits of the joint model, another model) whose important bins count too."""
+    contribution = list(long_term["exceedance_contribution"].isel(return_period=-1).values)
+    contribution += [row for weights in weight_sets for row in _weighted_contributions(long_term, weights)]
     chosen = set()
     for row in contribution:
         if not np.isfinite(row).any():
@@ -593,31 +935,49 @@ def important_bins(long_term: xr.Dataset, share: float = 0.99) -> np.ndarray:
     return np.flatnonzero(near & simulated)
 
 
-def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.ndarray) -> float:
+def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.ndarray, weight_sets=()) -> float:
     """An upper bound on the exceedance probability per state, at each model's N-year load
     (longest return period), that the bins not yet simulated can add, all of them below the
     lowest simulated Hs row: if the largest load of a sea state does not decrease with Hs at a
     given Tz, a lower bin exceeds that load no more often than the simulated bin above it at
     its Tz, or, where the row has no bin at that Tz, than the row's most exceeded bin. Largest
-    over the models."""
+    over the models, and over ``weight_sets`` (other weights of the same bins, each at its own
+    N-year load)."""
     remaining = ~simulated
     if not remaining.any():
         return 0.0
     lowest = bins.significant_height[simulated].min()
     row = simulated & (bins.significant_height == lowest)
+    power = float(analysis.attrs["window_to_state_power"])
+    target = float(np.atleast_1d(analysis["n_year_load"].attrs["exceedance_probability_per_state"])[-1])
     bound = 0.0
     for model in analysis["model"].values:
-        value = float(analysis["n_year_load"].sel(model=model).isel(return_period=-1))
-        if not math.isfinite(value):
-            return math.inf
         location = analysis["short_term_location"].sel(model=model).values
         scale = analysis["short_term_scale"].sel(model=model).values
-        exceeded = survival(value, location[row], scale[row], float(analysis.attrs["window_to_state_power"]))
-        by_period = dict(zip(bins.zero_crossing_period[row], exceeded))
-        worst = float(exceeded.max())
-        above = np.array([by_period.get(t, worst) for t in bins.zero_crossing_period[remaining]])
-        bound = max(bound, float((bins.probability[remaining] * above).sum()))
+        for index, weights in enumerate([bins.probability, *weight_sets]):
+            weights = np.asarray(weights, dtype=float)
+            if index == 0:
+                value = float(analysis["n_year_load"].sel(model=model).isel(return_period=-1))
+            else:
+                value = n_year_value(weights * simulated, location, scale, target, power)
+            if not math.isfinite(value):
+                return math.inf
+            exceeded = survival(value, location[row], scale[row], power)
+            by_period = dict(zip(bins.zero_crossing_period[row], exceeded))
+            worst = float(exceeded.max())
+            above = np.array([by_period.get(t, worst) for t in bins.zero_crossing_period[remaining]])
+            bound = max(bound, float((weights[remaining] * above).sum()))
     return bound
+
+
+def _reweight_all(bins: SeaStateBins, models):
+    """(model, bin) probabilities of the same bins under each model, and the probability each
+    puts beyond the grid's Hs or in cells that are not bins; (None, None) without models."""
+    models = list(models)
+    if not models:
+        return None, None
+    pairs = [reweighted_bins(bins, model) for model in models]
+    return np.array([p for p, _ in pairs]), np.array([left["outside_bins"] + left["height_beyond_grid"] for _, left in pairs])
 
 
 def _as_bins(ds: xr.Dataset) -> xr.Dataset:
@@ -641,8 +1001,18 @@ def run_long_term(
     rows_per_step: int = 4,
     relative_bound: float = 0.01,
     progress=None,
+    record_models=(),
+    joint_models=None,
 ):
     """The full long-term analysis of ``base`` over ``bins``, spending cases where they matter.
+
+    ``record_models``: joint models refitted to block-bootstrap resamples of the record
+    (:func:`record_bootstrap.bootstrap_joint_models`), and ``joint_models`` (name -> fitted
+    model): other joint models, each re-weighting the same bins (make ``bins`` with
+    ``discretise(..., cover=[*record_models, *joint_models.values()])`` so that the grid reaches
+    where each of them decides the N-year load). The pilot's stopping rule and the choice of
+    bins for the full seeds count every one of these weightings, so a refit whose tail reaches
+    further gets its bins simulated too.
 
     Pilot: ``pilot_seeds`` random seas per bin, row by row of Hs from the top down
     (``rows_per_step`` rows at a time), until the bins below can add at most ``relative_bound``
@@ -660,6 +1030,10 @@ def run_long_term(
     relative_bound = check_number("relative_bound", relative_bound, gt=0, le=1)
     heights, periods = bins.significant_height, bins.zero_crossing_period
     target = exceedance_probability(float(np.max(return_periods)), bins.state_duration)
+    joint_models = dict(joint_models or {})
+    record_probabilities, record_outside = _reweight_all(bins, record_models)
+    alternative_probabilities = {name: reweighted_bins(bins, model)[0] for name, model in joint_models.items()}
+    weight_sets = [*(record_probabilities if record_probabilities is not None else []), *alternative_probabilities.values()]
     rows = np.unique(heights)[::-1]
     simulated = np.zeros(bins.n_bins, dtype=bool)
     parts, bound = [], math.inf
@@ -670,18 +1044,28 @@ def run_long_term(
         simulated[chosen] = True
         results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
         analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=0)
-        bound = lower_rows_bound(analysis, bins, simulated)
+        bound = lower_rows_bound(analysis, bins, simulated, weight_sets)
         if bound <= relative_bound * target:
             break
     if seeds > pilot_seeds:
-        chosen = important_bins(analysis, share)
+        chosen = important_bins(analysis, share, weight_sets)
         cases, coordinates = sea_state_cases(base, heights[chosen], periods[chosen], seeds, sea_seed, points=chosen, skip=pilot_seeds)
         parts.append(_as_bins(simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)))
     results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
     order = np.lexsort((results["sea_realization"].values, results["bin"].values))
     results = results.isel(case=order).assign_coords(case=("case", np.arange(results.sizes["case"]), attributes("case")))
-    analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=n_bootstrap)
-    bound = lower_rows_bound(analysis, bins, simulated)
+    analysis = long_term_analysis(
+        results,
+        bins,
+        return_periods,
+        n_bootstrap=n_bootstrap,
+        record_probabilities=record_probabilities,
+        joint_model_probabilities=alternative_probabilities or None,
+    )
+    bound = lower_rows_bound(analysis, bins, simulated, weight_sets)
+    if record_probabilities is not None:
+        analysis.attrs["record_refits_left_out_relative_median"] = float(np.median(record_outside) / target)
+        analysis.attrs["record_refits_left_out_relative_largest"] = float(record_outside.max() / target)
     analysis.attrs.update(
         {
             "pilot_seeds": pilot_seeds,
@@ -709,16 +1093,23 @@ def run_contour(
     models=("curved", "straight"),
     sea_seed: int = 1,
     progress=None,
+    steepness_limit="dnv",
+    gamma=None,
+    n_bootstrap: int = 200,
 ):
     """The contour method: ``points`` design sea states on each return period's contour (where
-    Hs is highest, :func:`site.design_points`), ``seeds`` random seas each. Returns (the per-case
-    results, the contour Dataset of :func:`contour_analysis`)."""
+    Hs is highest, :func:`site.design_points`), ``seeds`` random seas each. The contour is
+    truncated at the steepness limit first (:func:`steepness.truncate_contour`; "none" keeps
+    virocon's contour whole). Returns (the per-case results, the contour Dataset of
+    :func:`contour_analysis`, with the design value's interval over the seeds)."""
     from ..dataset import concatenate_cases
     from .site import contour, design_points
+    from .steepness import parse_steepness_limit, truncate_contour
 
+    limit = parse_steepness_limit(steepness_limit, "steepness_limit")
     parts = []
     for index, period in enumerate(np.atleast_1d(np.asarray(return_periods, dtype=float))):
-        chosen = design_points(contour(joint, period, method), points)
+        chosen = design_points(truncate_contour(contour(joint, period, method), limit, gamma), points)
         cases, coordinates = sea_state_cases(base, chosen[:, 0], chosen[:, 1], seeds, sea_seed, stride=seeds, points=index * points + np.arange(points))
         ds = simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)
         ds = ds.assign_coords(
@@ -727,8 +1118,8 @@ def run_contour(
         )
         parts.append(ds.drop_vars("point"))
     results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
-    analysis = contour_analysis(results, joint.state_duration, fractile)
-    analysis.attrs.update({"contour_method": method, "seeds": seeds})
+    analysis = contour_analysis(results, joint.state_duration, fractile, n_bootstrap=n_bootstrap)
+    analysis.attrs.update({"contour_method": method, "seeds": seeds, "steepness_limit": limit.name if limit is not None else "none"})
     return results, analysis
 
 
@@ -751,6 +1142,8 @@ class SiteStates:
     probability: np.ndarray  # per sea state, NaN for contour points
     state_duration: float
     attrs: dict = field(default_factory=dict)
+    # Per state, the bin's steepness and record flags (BIN_FLAGS; 0 for contour points).
+    flags: dict = field(default_factory=dict)
 
     @property
     def n_states(self) -> int:
@@ -758,7 +1151,7 @@ class SiteStates:
 
     def coordinates(self, states: np.ndarray) -> dict:
         """Per-case coordinates for cases of the given state numbers."""
-        return {
+        return {name: values[states] for name, values in self.flags.items()} | {
             "site_method": self.method[states],
             "bin": self.bin[states],
             "contour_point": self.contour_point[states],
@@ -780,11 +1173,16 @@ def plan_site_states(
     contour_method: str = "iform",
     contour_points: int = 6,
     gamma=None,
+    steepness_limit="dnv",
+    steepness_handling: str = "move",
 ) -> SiteStates:
     """The sea states of a site campaign: the bins of the joint model (or the given ``bins`` of a
     scatter table) for the long-term analysis, the design points of each return period's contour
-    for the contour method, or both."""
+    (truncated at the steepness limit) for the contour method, or both."""
     from .site import contour, design_points
+    from .steepness import parse_steepness_limit, truncate_contour
+
+    limit = parse_steepness_limit(steepness_limit)
 
     check_choice("site.method", method, SITE_METHODS)
     periods = np.atleast_1d(np.asarray(return_periods, dtype=float))
@@ -792,15 +1190,16 @@ def plan_site_states(
     attrs = {}
     if method in ("long-term", "both"):
         if bins is None:
-            bins = discretise(joint, float(periods.max()), height_step, period_step, relative_left_out)
+            bins = discretise(joint, float(periods.max()), height_step, period_step, relative_left_out, steepness_limit=limit or "none", steepness_handling=steepness_handling, gamma=gamma)
         n = bins.n_bins
         parts.append(("long-term", np.arange(n), np.full(n, -1), np.full(n, np.nan), bins.significant_height, bins.zero_crossing_period, bins.probability))
         attrs.update({f"left_out_{reason}": value for reason, value in bins.left_out.items()})
+        attrs.update({key: value for key, value in bins.attrs.items() if value is not None})
     if method in ("contour", "both"):
         if joint is None:
             raise SiteError("site.method", method, "'long-term' for a scatter table (a contour needs a fitted joint model)")
         for period in periods:
-            chosen = design_points(contour(joint, period, contour_method), contour_points)
+            chosen = design_points(truncate_contour(contour(joint, period, contour_method), limit, gamma), contour_points)
             k = chosen.shape[0]
             parts.append(("contour", np.full(k, -1), np.arange(k), np.full(k, period), chosen[:, 0], chosen[:, 1], np.full(k, np.nan)))
         attrs["contour_method"] = contour_method
@@ -808,6 +1207,12 @@ def plan_site_states(
     columns = [np.concatenate([p[i] for p in parts]) for i in range(1, 7)]
     peaks = [peak_period(h, t, gamma) for h, t in zip(columns[3], columns[4])]
     state_duration = bins.state_duration if bins is not None else joint.state_duration
+    flags = {}
+    if bins is not None:
+        contour_count = method_column.size - bins.n_bins
+        for name, attribute in BIN_FLAGS.items():
+            values = getattr(bins, attribute)
+            flags[name] = np.concatenate([values, np.zeros(contour_count, dtype=values.dtype)]).astype(float if values.dtype.kind == "f" else np.int8)
     return SiteStates(
         method_column,
         columns[0].astype(np.int64),
@@ -820,7 +1225,17 @@ def plan_site_states(
         columns[5].astype(float),
         state_duration,
         attrs,
+        flags,
     )
+
+
+# Case coordinate -> SeaStateBins attribute, for the bins' flags that travel with a campaign's cases.
+BIN_FLAGS = {
+    "bin_moved_probability": "moved_probability",
+    "bin_beyond_steepness_limit": "beyond_steepness_limit",
+    "bin_beyond_record_height": "beyond_record_height",
+    "bin_outside_record_hull": "outside_record_hull",
+}
 
 
 def bins_from_results(results: xr.Dataset) -> SeaStateBins:
@@ -836,7 +1251,14 @@ def bins_from_results(results: xr.Dataset) -> SeaStateBins:
     full = {name: np.full(size, fill) for name, fill in (("hs", np.nan), ("tz", np.nan), ("p", 0.0))}
     full["hs"][unique], full["tz"][unique], full["p"][unique] = hs, tz, probability
     left_out = {key[len("left_out_") :]: float(value) for key, value in results.attrs.items() if key.startswith("left_out_")}
-    return SeaStateBins(full["hs"], full["tz"], full["p"], np.array([]), np.array([]), float(results.attrs["state_duration_hours"]), left_out)
+    flags = {}
+    for name, attribute in BIN_FLAGS.items():
+        values = np.zeros(size)
+        if name in results.coords or name in results:
+            values[unique] = results[name].values[long_term_cases][first]
+        flags[attribute] = values if attribute == "moved_probability" else values.astype(bool)
+    attrs = {key: results.attrs[key] for key in ("steepness_limit", "steepness_limit_description", "steepness_handling", "record_largest_significant_height") if key in results.attrs}
+    return SeaStateBins(full["hs"], full["tz"], full["p"], np.array([]), np.array([]), float(results.attrs["state_duration_hours"]), left_out, attrs=attrs, **flags)
 
 
 def site_campaign_analysis(results: xr.Dataset, n_bootstrap: int = 200, confidence: float = 0.9, fractile: float = 0.9, seed: int = 0) -> xr.Dataset:
