@@ -86,17 +86,52 @@ def test_a_site_campaign_runs_and_reports(folder, capsys):
     first = results.isel(case=np.flatnonzero((results.tether_length.values == 300.0) & (results.site_method.values == "long-term")))
     alone = lt.long_term_analysis(first, lt.bins_from_results(first), [100.0], n_bootstrap=10, loads=analysis["load"].values)
     np.testing.assert_array_equal(alone.n_year_load.values, analysis.n_year_load.isel(population=0).values)
+    # the bins' steepness and record flags travel with the cases: the same shares as the bins made here
+    bins = lt.bins_from_results(first)
+    planned = campaign_bins(folder)
+    for attribute in ("moved_probability", "beyond_steepness_limit", "beyond_record_height", "outside_record_hull"):
+        np.testing.assert_array_equal(getattr(bins, attribute)[: planned.n_bins], getattr(planned, attribute), err_msg=attribute)
+    assert results.attrs["steepness_limit"] == "dnv" and results.attrs["steepness_handling"] == "move"
+    assert np.isfinite(analysis.share_beyond_record_height).all()
     assert main(["report", str(out), "--capacity", "8e6"]) == 0
     markdown = (out / "report.md").read_text()
     assert "## N-year connection load" in markdown and "tether_length = 300" in markdown and "tether_length = 400" in markdown
+    assert "share above the record's largest Hs" in markdown and "moved along Tz to the limit" in markdown
     for name in ("fig_site.png", "fig_long_term.png", "fig_contributions_0.png", "fig_contour_vs_long_term.png", "site_analysis.nc"):
         assert (out / name).stat().st_size > 1000
+
+
+def campaign_bins(folder):
+    from tlp_ti.reliability import site
+
+    joint = site.fit_joint_model(site.read_sea_states(folder / SITE_A.name), "omae2020")
+    return lt.discretise(joint, 100.0, 4.0, 4.0, 0.9)
+
+
+def test_the_steepness_limit_of_a_site_campaign(folder):
+    limited = load_campaign(write(folder, CAMPAIGN)).site.states
+    free = load_campaign(write(folder, CAMPAIGN + 'steepness_limit = "none"\n')).site.states
+    cut = load_campaign(write(folder, CAMPAIGN + 'steepness_handling = "cut"\n')).site.states
+    assert free.attrs["steepness_limit"] == "none" and cut.attrs["left_out_beyond_steepness_limit"] > 0
+    from tlp_ti.reliability.steepness import DNV_LIMIT
+
+    for states in (limited, cut):
+        bins = states.method == "long-term"
+        assert not DNV_LIMIT.exceeded(states.significant_height[bins], states.zero_crossing_period[bins] * (1 + 1e-9)).any()
+    bins = free.method == "long-term"
+    assert DNV_LIMIT.exceeded(free.significant_height[bins], free.zero_crossing_period[bins]).any()
+    # The contour points of a limited campaign lie on or inside the limit too.
+    points = limited.method == "contour"
+    assert not DNV_LIMIT.exceeded(limited.significant_height[points], limited.zero_crossing_period[points] * (1 + 1e-6)).any()
 
 
 @pytest.mark.parametrize(
     "change, named",
     [
         ('seeds = 3', 'seeds = 2'),
+        ("contour_points = 2", 'contour_points = 2\nsteepness_limit = "steep"'),
+        ("contour_points = 2", "contour_points = 2\nsteepness_limit = 0.5"),
+        ("contour_points = 2", 'contour_points = 2\nsteepness_handling = "drop"'),
         ('method = "both"', 'method = "everything"'),
         ('file = "ec_benchmark_A.txt.gz"', 'file = "missing.txt"'),
         ('file = "ec_benchmark_A.txt.gz"', 'file = "ec_benchmark_A.txt.gz"\nscatter = "x.csv"'),

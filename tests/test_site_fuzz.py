@@ -56,6 +56,8 @@ ACCEPTS = {
     "contour_method": set(),
     "contour_points": {"number"},
     "gamma": {"number"},
+    "steepness_limit": set(),  # a name ("dnv", "none") or a steepness in [1/200, 1/7]: none of these
+    "steepness_handling": set(),  # "move" or "cut"
 }
 # A tiny state duration with a 100-year return period, or a tiny left-out fraction, is below what
 # float64 quantiles resolve: refused, the first by naming the return period it cannot serve.
@@ -113,6 +115,7 @@ OPTIONS = {
     "--state-duration": set(),
     "--method": set(),
     "--points": set(),  # 3 points are too few (at least 8)
+    "--steepness-limit": set(),
 }
 
 

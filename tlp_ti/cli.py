@@ -87,6 +87,7 @@ def _parser() -> argparse.ArgumentParser:
     site.add_argument("--method", default="iform", help="contour method: iform, isorm or direct_sampling")
     site.add_argument("--points", type=int, default=180, help="points per contour")
     site.add_argument("--scatter", action="store_true", help="FILE is a scatter table (occurrences per Hs x Tz bin)")
+    site.add_argument("--steepness-limit", default="dnv", help="contours truncated at this limiting steepness: dnv (DNV-RP-C205), none, or a steepness such as 1/18 (default: dnv)")
 
     report = commands.add_parser("report", help="figures and a markdown summary of a finished campaign")
     report.add_argument("folder")
@@ -177,8 +178,11 @@ def site_command(args) -> int:
         states = site.read_scatter_table(args.file, args.state_duration).to_sea_states()
     else:
         states = site.read_sea_states(args.file, args.state_duration)
+    from .reliability.steepness import parse_steepness_limit
+
+    limit = parse_steepness_limit(args.steepness_limit, "--steepness-limit")
     joint = site.fit_joint_model(states, args.model)
-    ds = site.site_dataset(states, joint, args.return_period or [1.0, 100.0], args.method, args.points)
+    ds = site.site_dataset(states, joint, args.return_period or [1.0, 100.0], args.method, args.points, steepness_limit=limit or "none")
     folder = Path(args.output)
     folder.mkdir(parents=True, exist_ok=True)
     from .dataset import write_netcdf

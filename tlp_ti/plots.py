@@ -197,10 +197,30 @@ def site_contours(site, path, points=None) -> Path:
     plt = _pyplot()
     figure, axis = plt.subplots(figsize=(7.0, 5.5))
     axis.scatter(site.record_zero_crossing_period, site.record_significant_height, s=1.5, color="0.55", alpha=0.35, lw=0, label="record")
+    applied = "truncated_significant_height" in site and site.attrs.get("steepness_limit", "none") != "none"
     for index, period in enumerate(site.return_period.values):
         hs = np.append(site.significant_height.values[index], site.significant_height.values[index][0])
         tz = np.append(site.zero_crossing_period.values[index], site.zero_crossing_period.values[index][0])
-        axis.plot(tz, hs, lw=1.6, color=CONTOUR_COLOURS[index % len(CONTOUR_COLOURS)], label=f"{period:g}-year contour")
+        colour = CONTOUR_COLOURS[index % len(CONTOUR_COLOURS)]
+        if applied:
+            axis.plot(tz, hs, lw=0.9, ls=":", color=colour, label=f"{period:g}-year contour, as fitted")
+        else:
+            axis.plot(tz, hs, lw=1.6, color=colour, label=f"{period:g}-year contour")
+    if "steepness_limit_zero_crossing_period" in site:
+        limit_tz = site.steepness_limit_zero_crossing_period.values
+        limit_hs = site.steepness_limit_significant_height.values
+        axis.plot(limit_tz, limit_hs, color="0.15", lw=1.2, ls="--", label="steepness limit" + ("" if applied else " (not applied)"))
+        axis.fill_betweenx(limit_hs, 0.0, limit_tz, color="0.6", alpha=0.15, lw=0, label="steeper than the limit")
+        if applied:
+            for index, period in enumerate(site.return_period.values):
+                hs = site.truncated_significant_height.values[index]
+                tz = site.truncated_zero_crossing_period.values[index]
+                keep = np.isfinite(hs)
+                axis.plot(np.append(tz[keep], tz[keep][0]), np.append(hs[keep], hs[keep][0]), lw=1.6,
+                          color=CONTOUR_COLOURS[index % len(CONTOUR_COLOURS)], label=f"{period:g}-year contour, truncated at the limit")
+        top = float(np.nanmax(site.significant_height.values)) * 1.1
+        axis.set_ylim(0.0, top)
+        axis.set_xlim(0.0, float(np.nanmax(site.zero_crossing_period.values)) * 1.1)
     if points is not None:
         points = np.asarray(points)
         axis.plot(points[:, 1], points[:, 0], "k^", ms=6, label="design sea states")
@@ -300,7 +320,7 @@ def contour_versus_long_term(summary, path) -> Path:
     ``n_year_load``, ``n_year_load_low``, ``n_year_load_high`` and ``design_load`` along
     (configuration, model))."""
     plt = _pyplot()
-    figure, axis = plt.subplots(figsize=(7.5, 4.5))
+    figure, axis = plt.subplots(figsize=(max(7.5, 1.9 * summary.sizes["configuration"]), 5.2))
     labels = [str(v) for v in summary.configuration.values]
     x = np.arange(len(labels))
     width = 0.2
@@ -309,11 +329,23 @@ def contour_versus_long_term(summary, path) -> Path:
         one = summary.sel(model=model)
         value = one.n_year_load.values / 1e6
         error = np.array([value - one.n_year_load_low.values / 1e6, one.n_year_load_high.values / 1e6 - value])
-        axis.bar(x + offset * width, value, width, yerr=error, color=colour, capsize=3, label=f"{model}, long-term")
-        axis.bar(x + (offset + 1) * width, one.design_load.values / 1e6, width, color=colour, alpha=0.45, hatch="//", label=f"{model}, contour")
+        if "n_year_load_both_low" in one:
+            # The wide bar: seeds and joint model together; the narrow one inside it: the seeds alone.
+            both = np.array([value - one.n_year_load_both_low.values / 1e6, one.n_year_load_both_high.values / 1e6 - value])
+            axis.bar(x + offset * width, value, width, yerr=both, color=colour, capsize=5, error_kw={"elinewidth": 2.2, "alpha": 0.6},
+                     label=f"{model}, long-term (90 %: seeds and joint model; seeds alone)")
+            axis.errorbar(x + offset * width, value, yerr=error, fmt="none", ecolor="k", capsize=2, lw=0.9)
+        else:
+            axis.bar(x + offset * width, value, width, yerr=error, color=colour, capsize=3, label=f"{model}, long-term")
+        contour_error = None
+        if "design_load_low" in one:
+            design = one.design_load.values / 1e6
+            contour_error = np.array([design - one.design_load_low.values / 1e6, one.design_load_high.values / 1e6 - design])
+        axis.bar(x + (offset + 1) * width, one.design_load.values / 1e6, width, yerr=contour_error, color=colour, alpha=0.45, hatch="//", capsize=3,
+                 label=f"{model}, contour" + (" (90 % over seeds)" if contour_error is not None else ""))
     axis.set_xticks(x, labels)
     axis.set_ylabel("N-year connection load (MN, all tethers)")
-    axis.legend(fontsize=8)
+    axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, frameon=False)
     axis.grid(alpha=0.3, axis="y")
     figure.tight_layout()
     return _save(figure, path)

@@ -217,6 +217,8 @@ SITE_KEYS = (
     "contour_method",
     "contour_points",
     "gamma",
+    "steepness_limit",
+    "steepness_handling",
 )
 # Sea parameters a [site] section sets for every case.
 SITE_SEA_KEYS = ("sea.spectrum", "sea.significant_height", "sea.peak_period", "sea.gamma", "sea.wave_grid_step", "sea.realizations", "sea.realization", "sea.seed")
@@ -292,6 +294,8 @@ def _parse_site(file: str, body, flat: dict) -> SiteSection:
             body.get("contour_method", "iform"),
             body.get("contour_points", 6),
             body.get("gamma"),
+            body.get("steepness_limit", "dnv"),
+            body.get("steepness_handling", "move"),
         )
     except ParameterError as error:
         key = error.key if error.key.startswith(("site", "sea")) else f"site.{error.key}"

@@ -645,6 +645,7 @@ def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str,
         head += [f"{p:g}-year load, contour (MN)" for p in periods]
     if has_long_term:
         head.append("bin with the largest share (longest return period)")
+        head += ["share beyond the steepness limit", "share moved to the limit", "share above the record's largest Hs", "share outside the record's hull"]
     if capacity is not None and has_long_term:
         head.append(f"annual P_f, capacity {float(capacity) / 1e6:g} MN (CoV 10 %)")
     lines += ["", "## N-year connection load", "", "| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
@@ -666,15 +667,31 @@ def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str,
                     cells.append(f"Hs {float(one.bin_significant_height[where]):.2f} m, Tz {float(one.bin_zero_crossing_period[where]):.2f} s ({share[where]:.0%})")
                 else:
                     cells.append("n/a")
+                for name in ("share_beyond_steepness_limit", "share_moved_to_steepness_limit", "share_beyond_record_height", "share_outside_record_hull"):
+                    value = float(one[name].sel(model=model, return_period=periods[-1])) if name in one else math.nan
+                    cells.append(f"{value:.1%}" if math.isfinite(value) else "n/a")
             if reliability is not None:
                 cells.append(f"{float(reliability.annual_failure_probability.sel(model=model)):.2e}")
             lines.append("| " + " | ".join(cells) + " |")
     lines += [""]
     lines += [f"![{key}]({path.name})" for key, path in paths.items() if key.startswith("fig_")]
+    limit = results.attrs.get("steepness_limit", "none")
+    handling = results.attrs.get("steepness_handling", "none")
+    steepness_line = (
+        f"Sea states steeper than the limiting steepness ({results.attrs.get('steepness_limit_description', limit)}) "
+        + ("had their probability moved along Tz to the limit at the same Hs" if handling == "move" else "were cut, their probability left out")
+        + "; the shares say how much of the longest return period's exceedance comes from bins whose cells lie beyond the limit, "
+        "from the moved probability, and from beyond the record -- an extrapolation of the fitted joint model."
+        if limit != "none"
+        else "No steepness limit was applied: the share beyond the limit is that of DNV-RP-C205's, for reference."
+    )
     lines += [
         "",
-        "The long-term values are 90 % bootstrap intervals over the seeds of each bin; `site_analysis.nc` holds the bins' Gumbel "
+        "The long-term values are 90 % bootstrap intervals over the seeds of each bin only (not over the joint model: "
+        "`studies/long_term_reliability.py` adds the record bootstrap); `site_analysis.nc` holds the bins' Gumbel "
         "fits, the exceedance curves, the contributions and the contour method's fractile loads.",
+        "",
+        steepness_line,
         "",
     ]
     lines += _add_fatigue(results, folder, paths)
