@@ -169,18 +169,24 @@ def site_files(tmp_path_factory):
     """The files of a site's first look and of a small long-term analysis and contour method."""
     from pathlib import Path
 
-    from tlp_ti.reliability import long_term, site
+    from tlp_ti.reliability import long_term, record_bootstrap, site
 
     folder = tmp_path_factory.mktemp("cf_site")
     record = Path(__file__).resolve().parents[1] / "studies" / "data" / "ec_benchmark_A.txt.gz"
     states = site.read_sea_states(record)
     joint = site.fit_joint_model(states)
+    dnv = site.fit_joint_model(states, "dnv")
+    refits = record_bootstrap.bootstrap_joint_models(joint, 20)
     paths = {"site.nc": tlp_ti.write_netcdf(site.site_dataset(states, joint, [1.0, 100.0]), folder / "site.nc")}
     tlp_ti.init()
     base = tlp_ti.paper_case(**{"tether.length": 300.0, "sea.water_depth": 335.0, "solver.node_spacing": 25.0})
-    bins = long_term.discretise(joint, 100.0, 4.0, 4.0, relative_left_out=0.9)
-    results, analysis = long_term.run_long_term(base, bins, seeds=3, pilot_seeds=3, window=200.0, spinup=50.0, return_periods=[100.0], n_bootstrap=5)
+    bins = long_term.discretise(joint, 100.0, 4.0, 4.0, relative_left_out=0.9, cover=[*record_bootstrap.grid_cover(refits), dnv])
+    results, analysis = long_term.run_long_term(
+        base, bins, seeds=3, pilot_seeds=3, window=200.0, spinup=50.0, return_periods=[100.0], n_bootstrap=5, record_models=refits, joint_models={"dnv": dnv}
+    )
     _, contour = long_term.run_contour(base, joint, [100.0], points=2, seeds=3, window=200.0, spinup=50.0)
+    contour["matching_fractile"] = long_term.matching_fractile(contour, analysis)
+    contour = contour.merge(long_term.contour_record_interval(contour, analysis, refits), combine_attrs="override")
     reliability = long_term.failure_probability(analysis, capacity_median=6e6)
     paths["long_term.nc"] = tlp_ti.write_netcdf(analysis, folder / "long_term.nc")
     paths["contour.nc"] = tlp_ti.write_netcdf(contour, folder / "contour.nc")

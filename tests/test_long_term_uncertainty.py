@@ -4,6 +4,7 @@ value is known and the intervals' coverage can be counted; the shares from beyon
 against a hand computation."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -89,7 +90,7 @@ def one_record(index: int, refits: int = 80, years: float = 10.0):
     blocks, strata = rb.record_blocks(record, "month")
     models = [LogModel.fit(_subset(record, rb.resample(blocks, strata, np.random.default_rng([index, k])))) for k in range(refits)]
     bins = lt.discretise(fitted, 100, 2.0, 2.0, relative_left_out=0.05, steepness_limit="none", cover=models + [TRUE])
-    probabilities, _ = rb.refit_probabilities(bins, models)
+    probabilities, _ = lt.refit_weights(bins, models)
     analysis = lt.long_term_analysis(_results(bins, rng), bins, [100.0], n_bootstrap=refits, seed=index, record_probabilities=probabilities)
     true_probability = lt.reweighted_bins(bins, TRUE)[0]
     location, scale = short_term(bins.significant_height, bins.zero_crossing_period)
@@ -172,3 +173,75 @@ def test_joint_models_side_by_side_on_the_same_bins():
     one = analysis.sel(model="curved", return_period=100.0)
     assert float(one.n_year_load_by_joint_model.sel(joint_model="fitted")) == pytest.approx(float(one.n_year_load), rel=1e-9)
     assert float(one.n_year_load_by_joint_model.sel(joint_model="heavier")) > 1.05 * float(one.n_year_load)
+
+
+def _contour_results(joint, points, rng):
+    """Contour-method results at the truncated contour's design points, drawn from the same
+    short-term law as the bins."""
+    from tlp_ti.reliability.steepness import DNV_LIMIT, truncate_contour
+
+    chosen = site.design_points(truncate_contour(site.contour(joint, 100.0), DNV_LIMIT), points)
+    location, scale = short_term(chosen[:, 0], chosen[:, 1])
+    loads = (location[:, None] + scale[:, None] * rng.gumbel(size=(points, SEEDS))).ravel()
+    ds = xr.Dataset(
+        {"restoring_force_max": (("model", "case"), loads[None]), "restoring_force_min": (("model", "case"), -0.5 * loads[None])},
+        coords={
+            "model": ["curved"],
+            "contour_point": ("case", np.repeat(np.arange(points), SEEDS)),
+            "return_period": ("case", np.full(points * SEEDS, 100.0)),
+            "significant_height": ("case", np.repeat(chosen[:, 0], SEEDS)),
+            "zero_crossing_period": ("case", np.repeat(chosen[:, 1], SEEDS)),
+        },
+    )
+    ds.attrs["simulated_window"] = 3600.0
+    return ds
+
+
+def test_the_contour_interval_over_the_record_bootstrap():
+    """Refits equal to the fitted model give an interval of zero width at the simulated design
+    value; real refits give one around it; the interpolated short-term law at the contour's own
+    points is close to the simulated one (the same law, drawn with seeds)."""
+    rng = np.random.default_rng(8)
+    joint = site.fit_joint_model(site.read_sea_states(Path(__file__).resolve().parents[1] / "studies" / "data" / "ec_benchmark_A.txt.gz"), "dnv")
+    bins = lt.discretise(joint, 100, 1.0, 1.0, relative_left_out=0.05)
+    long_term = lt.long_term_analysis(_results(bins, rng), bins, [100.0], n_bootstrap=0)
+    contour = lt.contour_analysis(_contour_results(joint, 4, rng), 1.0, n_bootstrap=50)
+    design = float(contour.design_load.sel(model="curved", return_period=100.0))
+    same = lt.contour_record_interval(contour, long_term, [joint] * 20).sel(model="curved", return_period=100.0)
+    assert float(same.design_load_joint_low) == pytest.approx(design, rel=1e-12)
+    assert float(same.design_load_joint_high) == pytest.approx(design, rel=1e-12)
+    assert float(same.design_load_surrogate) == pytest.approx(design, rel=0.05)
+    refits = rb.bootstrap_joint_models(joint, 20, seed=2)
+    spread = lt.contour_record_interval(contour, long_term, refits).sel(model="curved", return_period=100.0)
+    assert float(spread.design_load_joint_low) < design < float(spread.design_load_joint_high)
+    # The fractile that matches the long-term value, by its definition: the design value at that
+    # fractile is the long-term load.
+    matching = float(lt.matching_fractile(contour, long_term).sel(model="curved", return_period=100.0))
+    at = contour.sel(model="curved", return_period=100.0)
+    power = 1.0
+    loads = at.short_term_location.values + at.short_term_scale.values * math.log(power) - at.short_term_scale.values * np.log(-np.log(matching))
+    assert float(np.nanmax(loads)) == pytest.approx(float(long_term.n_year_load.sel(model="curved", return_period=100.0)), rel=1e-9)
+
+
+def test_a_refit_beyond_the_grid_counts_above_every_load():
+    rng = np.random.default_rng(21)
+    record = TRUE.draw(rng, 8766)
+    fitted = LogModel.fit(record)
+    bins = lt.discretise(fitted, 100, 2.0, 2.0, relative_left_out=0.05, steepness_limit="none")
+    results = _results(bins, rng)
+    target = site.exceedance_probability(100.0, 1.0)
+    probabilities = np.repeat(bins.probability[None], 20, axis=0)
+    left_out = np.zeros(20)
+    left_out[-3:] = 2 * target  # three refits whose tails alone exceed the 100-year probability
+    left_out[0] = 0.5 * target  # one whose tail beyond the grid carries half of it
+    one = lt.long_term_analysis(results, bins, [100.0], n_bootstrap=0, record_probabilities=probabilities, record_left_out=left_out)
+    one = one.sel(model="curved", return_period=100.0)
+    # Seventeen draws are the load itself; one is larger; the top three infinite.
+    value = float(one.n_year_load)
+    assert float(one.n_year_load_joint_low) == pytest.approx(value, rel=1e-12)
+    assert math.isinf(float(one.n_year_load_joint_high))
+    location, scale = one.short_term_location.values, one.short_term_scale.values
+    larger = lt.n_year_value(bins.probability, location, scale, target, 1.0, 0.5 * target)
+    assert larger > value
+    assert lt.exceedance(larger, bins.probability, location, scale) == pytest.approx(0.5 * target, rel=1e-8)
+    assert math.isinf(lt.n_year_value(bins.probability, location, scale, target, 1.0, target))

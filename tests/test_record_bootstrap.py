@@ -109,12 +109,14 @@ def site_file():
 
 def test_fast_height_fit_equals_virocons_own(record_a):
     """The OMAE2020 refit finds delta by a bounded search of virocon's own error and lets
-    virocon fit the rest: the same parameters as virocon's full fit to the search's tolerance,
-    and an error no larger than virocon's."""
+    virocon fit the rest: the same parameters as virocon's full fit to the searches' tolerance,
+    and the same error."""
     full = site.fit_joint_model(record_a, "omae2020")
     delta = rb.height_delta(record_a.significant_height, 1.3 * full.fitted["hs_delta"])
     error = rb._HeightError(record_a.significant_height)
-    assert error(delta) <= error(full.fitted["hs_delta"]) * (1 + 1e-12)
+    # Both searches stop within their tolerance of a flat minimum: the same error to 1e-9.
+    assert error(delta) <= error(full.fitted["hs_delta"]) * (1 + 1e-9)
+    assert delta == pytest.approx(full.fitted["hs_delta"], rel=5e-5)
     fast = site.fit_joint_model(record_a, "omae2020", height_delta=delta)
     for name, value in full.fitted.items():
         assert fast.fitted[name] == pytest.approx(value, rel=2e-4, abs=1e-12), name
@@ -122,13 +124,20 @@ def test_fast_height_fit_equals_virocons_own(record_a):
 
 def test_refits_are_reproducible_and_do_not_depend_on_their_count(record_a):
     joint = site.fit_joint_model(record_a, "dnv")
-    first = rb.bootstrap_joint_models(joint, 20, seed=4)
-    again = rb.bootstrap_joint_models(joint, 25, seed=4)
+    first = rb.bootstrap_joint_models(joint, 20, seed=4, workers=1)
+    again = rb.bootstrap_joint_models(joint, 25, seed=4, workers=3)
     assert [m.fitted for m in first] == [m.fitted for m in again[:20]]
     other = rb.bootstrap_joint_models(joint, 20, seed=5)
     assert first[0].fitted != other[0].fitted
     heights = np.array([m.fitted["hs_alpha"] for m in first])
     assert np.std(heights) > 0
+
+
+def test_omae2020_refits_do_not_depend_on_the_threads(record_a):
+    joint = site.fit_joint_model(record_a, "omae2020")
+    alone = rb.bootstrap_joint_models(joint, 20, seed=9, workers=1)
+    shared = rb.bootstrap_joint_models(joint, 20, seed=9, workers=2)
+    assert [m.fitted for m in alone] == [m.fitted for m in shared]
 
 
 @pytest.mark.parametrize("bad", [0, 1, 19, 10**9, math.nan, "many", 2.5])
@@ -148,6 +157,6 @@ def test_a_joint_model_without_a_record_cannot_be_bootstrapped(record_a):
 def test_reweighting_the_bins_by_their_own_model_gives_their_probabilities(record_a):
     joint = site.fit_joint_model(record_a, "omae2020")
     bins = lt.discretise(joint, 100, 1.0, 1.0)
-    probability, outside = rb.refit_probabilities(bins, [joint])
+    probability, outside = lt.refit_weights(bins, [joint])
     assert np.allclose(probability[0], bins.probability, rtol=1e-12, atol=0)
     assert outside[0] == pytest.approx(bins.total_left_out, rel=1e-6)

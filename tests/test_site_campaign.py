@@ -11,6 +11,7 @@ import tlp_ti
 from tlp_ti.campaigns import load_campaign
 from tlp_ti.cli import main
 from tlp_ti.reliability import long_term as lt
+from tlp_ti.reliability import record_bootstrap
 
 SITE_A = Path(__file__).resolve().parents[1] / "studies" / "data" / "ec_benchmark_A.txt.gz"
 
@@ -101,6 +102,34 @@ def test_a_site_campaign_runs_and_reports(folder, capsys):
         assert (out / name).stat().st_size > 1000
 
 
+def test_a_site_campaign_with_the_record_bootstrap_reports_three_intervals(folder):
+    text = CAMPAIGN.replace("length = [300.0, 400.0]", "length = 300.0") + "record_bootstrap = 20\nbootstrap_block = \"year\"\n"
+    campaign = load_campaign(write(folder, text))
+    assert len(campaign.site.refits) == 20
+    out = folder / "out"
+    assert main(["run", str(write(folder, text)), "-o", str(out), "--chunk-size", "40", "--no-progress"]) == 0
+    results = tlp_ti.open_results(out / "results.nc")
+    assert results.attrs["record_bootstrap"] == 20 and results.attrs["bootstrap_block"] == "year"
+    # The report refits from site.nc's record: the very refits the campaign planned its bins with.
+    from tlp_ti.campaigns.report import _record_refits
+
+    again = _record_refits(results, out)
+    assert [m.fitted for m in again] == [m.fitted for m in campaign.site.refits]
+    # The bins rebuilt from the cases keep their grid, so the refits re-weight them as planned.
+    bins = lt.bins_from_results(results.isel(case=np.flatnonzero(results.site_method.values == "long-term")))
+    cover = record_bootstrap.grid_cover(again, 100.0)
+    planned = lt.plan_site_states(campaign.site.joint, method="long-term", return_periods=[100.0], height_step=4.0, period_step=4.0, relative_left_out=0.9, cover=cover)
+    assert bins.n_bins == planned.n_states
+    weights, _ = lt.refit_weights(bins, again[:1])
+    assert np.all(np.isfinite(weights)) and weights.sum() > 0.99
+    assert main(["report", str(out)]) == 0
+    markdown = (out / "report.md").read_text()
+    assert "joint model [" in markdown and "both [" in markdown and "20 refits" in markdown
+    analysis = tlp_ti.open_results(out / "site_analysis.nc")
+    one = analysis.isel(population=0).sel(return_period=100.0)
+    assert (one.n_year_load_both_low <= one.n_year_load).all() and (one.n_year_load <= one.n_year_load_both_high).all()
+
+
 def campaign_bins(folder):
     from tlp_ti.reliability import site
 
@@ -132,6 +161,8 @@ def test_the_steepness_limit_of_a_site_campaign(folder):
         ("contour_points = 2", 'contour_points = 2\nsteepness_limit = "steep"'),
         ("contour_points = 2", "contour_points = 2\nsteepness_limit = 0.5"),
         ("contour_points = 2", 'contour_points = 2\nsteepness_handling = "drop"'),
+        ("contour_points = 2", "contour_points = 2\nrecord_bootstrap = 5"),
+        ("contour_points = 2", "contour_points = 2\nrecord_bootstrap = 20\nbootstrap_block = 10000"),
         ('method = "both"', 'method = "everything"'),
         ('file = "ec_benchmark_A.txt.gz"', 'file = "missing.txt"'),
         ('file = "ec_benchmark_A.txt.gz"', 'file = "ec_benchmark_A.txt.gz"\nscatter = "x.csv"'),

@@ -58,6 +58,8 @@ ACCEPTS = {
     "gamma": {"number"},
     "steepness_limit": set(),  # a name ("dnv", "none") or a steepness in [1/200, 1/7]: none of these
     "steepness_handling": set(),  # "move" or "cut"
+    "record_bootstrap": set(),  # an integer of at least 20 refits
+    "bootstrap_block": {"number"},  # "month", "year" or days: 3 days, not 1e-30 (shorter than a state) nor 1e30
 }
 # A tiny state duration with a 100-year return period, or a tiny left-out fraction, is below what
 # float64 quantiles resolve: refused, the first by naming the return period it cannot serve.

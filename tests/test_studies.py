@@ -61,13 +61,26 @@ def test_long_term_reliability_small(tmp_path):
     done = run_study("long_term_reliability.py", "-o", str(tmp_path))
     assert done.returncode == 0, done.stderr
     names = {p.name for p in tmp_path.iterdir()}
-    assert {"site.nc", "long_term_300m.nc", "contour_300m.nc", "long_term_summary.nc", "long_term_summary.md", "fig_long_term.png", "fig_site.png"} <= names
-    analysis = tlp_ti.open_results(tmp_path / "long_term_300m.nc")
+    expected = {"site_A.nc", "long_term_A_300m.nc", "long_term_no_limit_A_300m.nc", "contour_A_300m.nc", "long_term_summary.nc", "long_term_summary.md"}
+    assert expected | {"fig_long_term.png", "fig_site_A.png", "fig_contour_vs_long_term.png"} <= names
+    analysis = tlp_ti.open_results(tmp_path / "long_term_A_300m.nc")
     assert np.isfinite(analysis.n_year_load).all()
-    assert (analysis.n_year_load_low <= analysis.n_year_load).all() and (analysis.n_year_load <= analysis.n_year_load_high).all()
+    for low, high in (("n_year_load_low", "n_year_load_high"), ("n_year_load_both_low", "n_year_load_both_high")):
+        assert (analysis[low] <= analysis.n_year_load).all() and (analysis.n_year_load <= analysis[high]).all()
     # the 100-year load lies above the 1-year load, for both models
     assert (analysis.n_year_load.sel(return_period=100.0) > analysis.n_year_load.sel(return_period=1.0)).all()
-    assert "| 300 m |" in done.stdout
+    assert analysis.attrs["steepness_limit"] == "dnv" and analysis.attrs["record_refits"] == 20
+    assert analysis.joint_model.values.tolist() == ["dnv"]
+    # every simulated sea state can exist
+    from tlp_ti.reliability.steepness import DNV_LIMIT
+
+    simulated = analysis.bin_seeds.values > 0
+    hs, tz = analysis.bin_significant_height.values[simulated], analysis.bin_zero_crossing_period.values[simulated]
+    assert not DNV_LIMIT.exceeded(hs, tz * (1 + 1e-9)).any()
+    summary = tlp_ti.open_results(tmp_path / "long_term_summary.nc")
+    for name in ("share_beyond_steepness_limit", "share_beyond_record_height", "share_outside_record_hull", "matching_fractile", "design_load_low"):
+        assert np.isfinite(summary[name]).all(), name
+    assert "| A | 300 m | curved |" in done.stdout
 
 
 def test_long_term_reliability_refuses_a_bad_site(tmp_path):
@@ -75,6 +88,11 @@ def test_long_term_reliability_refuses_a_bad_site(tmp_path):
     done = run_study("long_term_reliability.py", "-o", str(tmp_path / "out"), "--site", str(tmp_path / "bad.csv"))
     assert done.returncode == 2 and "at least 200 valid sea states" in done.stderr
     assert not (tmp_path / "out").exists()
+    for flag, value, message in (("--steepness-limit", "-1", "--steepness-limit"), ("--refits", "0", "--refits"), ("--refits", "1000000000", "--refits"), ("--block", "40000", "--block")):
+        done = run_study("long_term_reliability.py", "-o", str(tmp_path / "out"), flag, value)
+        assert done.returncode == 2 and message in done.stderr, (flag, value, done.stderr)
+        assert "Traceback" not in done.stderr
+        assert not (tmp_path / "out").exists()
 
 
 def test_connection_fatigue_over_a_site_small(tmp_path):

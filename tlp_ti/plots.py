@@ -251,7 +251,10 @@ def long_term_exceedance(analyses: dict, path, contours: dict | None = None) -> 
             colour = _model_colour(str(model))
             one = analysis.sel(model=model)
             axis.semilogy(loads, one.annual_exceedance, color=colour, label=f"{model}, long-term")
-            axis.fill_between(loads, one.annual_exceedance_low, one.annual_exceedance_high, color=colour, alpha=0.2, lw=0)
+            axis.fill_between(loads, one.annual_exceedance_low, one.annual_exceedance_high, color=colour, alpha=0.3, lw=0)
+            if "annual_exceedance_both_low" in one:
+                axis.fill_between(loads, one.annual_exceedance_both_low, one.annual_exceedance_both_high, color=colour, alpha=0.1, lw=0,
+                                  label=f"{model}: 90 % over the seeds (dark) and with the joint model (light)")
             for period in analysis.return_period.values:
                 value = float(one.n_year_load.sel(return_period=period)) / 1e6
                 axis.plot(value, -math.expm1(-1.0 / period), "o", color=colour, ms=5)
@@ -333,7 +336,7 @@ def contour_versus_long_term(summary, path) -> Path:
             # The wide bar: seeds and joint model together; the narrow one inside it: the seeds alone.
             both = np.array([value - one.n_year_load_both_low.values / 1e6, one.n_year_load_both_high.values / 1e6 - value])
             axis.bar(x + offset * width, value, width, yerr=both, color=colour, capsize=5, error_kw={"elinewidth": 2.2, "alpha": 0.6},
-                     label=f"{model}, long-term (90 %: seeds and joint model; seeds alone)")
+                     label=f"{model}, long-term: 90 % over the seeds and the joint model (grey), over the seeds alone (black)")
             axis.errorbar(x + offset * width, value, yerr=error, fmt="none", ecolor="k", capsize=2, lw=0.9)
         else:
             axis.bar(x + offset * width, value, width, yerr=error, color=colour, capsize=3, label=f"{model}, long-term")
@@ -345,9 +348,9 @@ def contour_versus_long_term(summary, path) -> Path:
                  label=f"{model}, contour" + (" (90 % over seeds)" if contour_error is not None else ""))
     axis.set_xticks(x, labels)
     axis.set_ylabel("N-year connection load (MN, all tethers)")
-    axis.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, frameon=False)
     axis.grid(alpha=0.3, axis="y")
-    figure.tight_layout()
+    figure.legend(*axis.get_legend_handles_labels(), fontsize=7.5, loc="lower center", ncol=1, frameon=False)
+    figure.tight_layout(rect=(0.0, 0.2, 1.0, 1.0))
     return _save(figure, path)
 
 

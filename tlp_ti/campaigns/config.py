@@ -219,6 +219,8 @@ SITE_KEYS = (
     "gamma",
     "steepness_limit",
     "steepness_handling",
+    "record_bootstrap",
+    "bootstrap_block",
 )
 # Sea parameters a [site] section sets for every case.
 SITE_SEA_KEYS = ("sea.spectrum", "sea.significant_height", "sea.peak_period", "sea.gamma", "sea.wave_grid_step", "sea.realizations", "sea.realization", "sea.seed")
@@ -234,6 +236,7 @@ class SiteSection:
     joint: object = None  # reliability.site.JointModel, None for a scatter table
     digest: str = ""
     settings: dict = field(default_factory=dict)
+    refits: list = field(default_factory=list)  # joint models of the record bootstrap
 
     def sea_values(self, state: int) -> dict:
         from ..reliability.long_term import GRID_STEPS_PER_PEAK_PERIOD
@@ -248,8 +251,8 @@ class SiteSection:
         }
 
 
-def _parse_site(file: str, body, flat: dict) -> SiteSection:
-    from ..reliability import long_term, site
+def _parse_site(file: str, body, flat: dict, seed: int = 0) -> SiteSection:
+    from ..reliability import long_term, record_bootstrap, site
 
     if not isinstance(body, dict):
         raise CampaignError(file, "site", "must be a table ([site])")
@@ -276,12 +279,20 @@ def _parse_site(file: str, body, flat: dict) -> SiteSection:
             raise CampaignError(file, "site.return_periods", f"must be a list of numbers of years > 0, got {periods!r}")
     try:
         record = joint = bins = None
+        refits = []
         if "file" in body:
             record = site.read_sea_states(source, body.get("state_duration"))
             joint = site.fit_joint_model(record, body.get("model", "omae2020"))
+            if "bootstrap_block" in body:
+                record_bootstrap.record_blocks(record, body["bootstrap_block"])
+            if "record_bootstrap" in body:
+                # The refits decide how far the grid reaches; the report refits the same way.
+                refits = record_bootstrap.bootstrap_joint_models(joint, body["record_bootstrap"], body.get("bootstrap_block", "month"), seed=seed)
         else:
             if "state_duration" not in body:
                 raise CampaignError(file, "site.state_duration", "must be given for a scatter table (e.g. \"3h\")")
+            if "record_bootstrap" in body:
+                raise CampaignError(file, "site.record_bootstrap", "needs a record (site.file): a scatter table has no record to resample")
             bins = long_term.scatter_bins(site.read_scatter_table(source, body["state_duration"]))
         states = long_term.plan_site_states(
             joint,
@@ -296,13 +307,18 @@ def _parse_site(file: str, body, flat: dict) -> SiteSection:
             body.get("gamma"),
             body.get("steepness_limit", "dnv"),
             body.get("steepness_handling", "move"),
+            cover=record_bootstrap.grid_cover(refits, max(float(p) for p in periods)) if refits else (),
         )
+        if refits:
+            states.attrs.update(
+                {"record_bootstrap": len(refits), "bootstrap_block": str(body.get("bootstrap_block", "month")), "record_bootstrap_seed": seed, "joint_model": joint.kind}
+            )
     except ParameterError as error:
         key = error.key if error.key.startswith(("site", "sea")) else f"site.{error.key}"
         raise CampaignError(file, key, f"must be {error.requirement}, got {error.value!r}") from None
     digest = hashlib.sha256(source.read_bytes()).hexdigest()
     settings = {k: body[k] for k in SITE_KEYS if k in body}
-    return SiteSection(states, seeds, record, joint, digest, settings | {"return_periods": [float(p) for p in periods]})
+    return SiteSection(states, seeds, record, joint, digest, settings | {"return_periods": [float(p) for p in periods]}, refits)
 
 
 def _draw(rng, table):
@@ -452,7 +468,7 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
     if site_body is not None:
         if "sea.realizations" in campaign.fixed:
             raise CampaignError(file, "sea.realizations", "is set by site.seeds in a [site] campaign: leave it out")
-        campaign.site = _parse_site(file, site_body, {**flat, **campaign.fixed})
+        campaign.site = _parse_site(file, site_body, {**flat, **campaign.fixed}, seed=campaign.seed)
     for index in range(campaign.n_cases):
         campaign.case(index)
     return campaign

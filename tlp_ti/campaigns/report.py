@@ -588,6 +588,21 @@ def _add_fatigue(results: xr.Dataset, folder: Path, paths: dict, swept_keys=None
 # site campaigns
 
 
+def _record_refits(results: xr.Dataset, folder: Path) -> list:
+    """The refits of a campaign's record bootstrap (``site.record_bootstrap``), made again from
+    the record in ``site.nc`` with the campaign's seed and blocks: the same refits the campaign
+    planned its bins with. None asked for: none."""
+    from ..dataset import open_results
+    from ..reliability import record_bootstrap, site
+
+    count = int(results.attrs.get("record_bootstrap", 0))
+    if not count or not (folder / "site.nc").exists():
+        return []
+    record = site.record_from_site_dataset(open_results(folder / "site.nc"))
+    joint = site.fit_joint_model(record, str(results.attrs.get("joint_model", "omae2020")))
+    return record_bootstrap.bootstrap_joint_models(joint, count, str(results.attrs.get("bootstrap_block", "month")), seed=int(results.attrs.get("record_bootstrap_seed", 0)))
+
+
 def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str, Path]:
     """The report of a [site] campaign: per population, the long-term exceedance of the
     connection load curved against straight with bootstrap bands, each bin's share of the N-year
@@ -597,7 +612,8 @@ def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str,
     from ..plots import contour_versus_long_term, exceedance_contributions, long_term_exceedance, site_contours
     from ..reliability.long_term import failure_probability, site_campaign_analysis
 
-    analysis = site_campaign_analysis(results)
+    refits = _record_refits(results, folder)
+    analysis = site_campaign_analysis(results, record_models=refits)
     paths: dict[str, Path] = {"site_analysis": write_netcdf(analysis, folder / "site_analysis.nc")}
     labels = [_population_label(analysis, p) for p in range(analysis.sizes["population"])]
     has_long_term = "n_year_load" in analysis
@@ -657,7 +673,11 @@ def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str,
             if has_long_term:
                 for period in periods:
                     row = one.sel(model=model, return_period=period)
-                    cells.append(f"{_number(float(row.n_year_load) / 1e6)} [{_number(float(row.n_year_load_low) / 1e6)}, {_number(float(row.n_year_load_high) / 1e6)}]")
+                    cell = f"{_number(float(row.n_year_load) / 1e6)} [{_number(float(row.n_year_load_low) / 1e6)}, {_number(float(row.n_year_load_high) / 1e6)}]"
+                    if "n_year_load_both_low" in row:
+                        cell += f", joint model [{_number(float(row.n_year_load_joint_low) / 1e6)}, {_number(float(row.n_year_load_joint_high) / 1e6)}]"
+                        cell += f", both [{_number(float(row.n_year_load_both_low) / 1e6)}, {_number(float(row.n_year_load_both_high) / 1e6)}]"
+                    cells.append(cell)
             if has_contour:
                 cells += [_number(float(one.design_load.sel(model=model, return_period=period)) / 1e6) for period in periods]
             if has_long_term:
@@ -687,9 +707,14 @@ def _site_report(results: xr.Dataset, folder: Path, keys, capacity) -> dict[str,
     )
     lines += [
         "",
-        "The long-term values are 90 % bootstrap intervals over the seeds of each bin only (not over the joint model: "
-        "`studies/long_term_reliability.py` adds the record bootstrap); `site_analysis.nc` holds the bins' Gumbel "
-        "fits, the exceedance curves, the contributions and the contour method's fractile loads.",
+        (
+            f"The long-term values are 90 % intervals over the seeds of each bin, over the joint model ({len(refits)} refits to "
+            f"block-bootstrap resamples of the record, blocks: {results.attrs.get('bootstrap_block', 'month')}) and over both"
+            if refits
+            else "The long-term values are 90 % bootstrap intervals over the seeds of each bin only (`site.record_bootstrap = 200` "
+            "adds the intervals over the joint model and over both)"
+        )
+        + "; `site_analysis.nc` holds the bins' Gumbel fits, the exceedance curves, the contributions and the contour method's fractile loads.",
         "",
         steepness_line,
         "",

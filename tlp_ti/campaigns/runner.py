@@ -226,8 +226,12 @@ def run_campaign(
         from ..dataset import write_netcdf
         from ..reliability.site import site_dataset
 
-        periods = campaign.site.settings["return_periods"]
-        write_netcdf(site_dataset(campaign.site.record, campaign.site.joint, periods, campaign.site.settings.get("contour_method", "iform")), folder / SITE)
+        settings = campaign.site.settings
+        site = site_dataset(
+            campaign.site.record, campaign.site.joint, settings["return_periods"], settings.get("contour_method", "iform"),
+            steepness_limit=settings.get("steepness_limit", "dnv"), gamma=settings.get("gamma"),
+        )
+        write_netcdf(site, folder / SITE)
     pending = _pending(folder, manifest)
     done_cases = campaign.n_cases - sum(manifest["chunks"][i]["stop"] - manifest["chunks"][i]["start"] for i in pending)
     bar = tqdm(total=campaign.n_cases, initial=done_cases, unit="case", disable=not progress, desc=campaign.name, smoothing=0.1)

@@ -243,8 +243,8 @@ def discretise(
         needed = flat > 0
         needed[dropped] = False
         keep |= needed
+    # A bin another model needs stays even where the fitted model's probability underflows to 0.
     flat = probability.ravel()
-    keep &= flat > 0
     left_out["improbable_bins"] = float(flat[~keep].sum())
     h_index, t_index = np.unravel_index(np.nonzero(keep)[0], probability.shape)
     return _bins_on_grid(joint, grid, h_index, t_index, flat[keep], cells[0]["moved"].ravel()[keep], left_out)
@@ -329,6 +329,7 @@ def reweighted_bins(bins: SeaStateBins, joint) -> tuple[np.ndarray, dict]:
     probability = np.zeros(bins.n_bins)
     valid = index >= 0
     probability[valid] = flat[index[valid]]
+    # Bins are kept once each: the probability of cells that are not bins is outside them.
     left_out = {key: cells[key] for key in ("height_beyond_grid", "period_beyond_grid", "beyond_steepness_limit")}
     left_out["outside_bins"] = float(max(flat.sum() - probability.sum(), 0.0))
     return probability, left_out
@@ -427,10 +428,16 @@ def exceedance(x, probability, location, scale, power=1.0) -> np.ndarray:
     return (np.asarray(probability) * survival(x, location, scale, power)).sum(axis=-1)
 
 
-def n_year_value(probability, location, scale, target, power=1.0) -> float:
+def n_year_value(probability, location, scale, target, power=1.0, beyond: float = 0.0) -> float:
     """The load whose exceedance per sea state is ``target`` (probability per state); NaN when
-    the bins cannot reach it (their total is below it)."""
+    the bins cannot reach it (their total is below it). ``beyond``: probability outside the bins
+    counted as exceeding every load (a refit's mass beyond the grid); +inf when it alone reaches
+    the target."""
     probability, location, scale = (np.asarray(a, dtype=float) for a in (probability, location, scale))
+    if beyond >= target:
+        return math.inf
+    if beyond:
+        target = target - beyond
     if not probability.sum() > target:
         return math.nan
     finite = np.isfinite(location) & np.isfinite(scale)
@@ -470,13 +477,17 @@ def long_term_analysis(
     loads=None,
     record_probabilities=None,
     joint_model_probabilities=None,
+    record_left_out=None,
 ) -> xr.Dataset:
     """The long-term distribution of the connection load from a statistics-mode run whose cases
     carry the coordinate ``bin`` (index into ``bins``); ``simulated_window`` (s) must be an
     attribute of ``results`` (the duration analysed per case, after the spin-up).
 
     ``record_probabilities`` (refit, bin): the same bins' probabilities under joint models
-    refitted to bootstrap resamples of the record (:func:`record_bootstrap.refit_probabilities`).
+    refitted to bootstrap resamples of the record (:func:`refit_weights`),
+    and ``record_left_out`` (refit,): what each puts outside the bins, counted as exceeding every
+    load (a refit whose tail reaches beyond the grid gets an N-year load at least as large as it
+    would have; +inf if that probability alone reaches the N-year exceedance).
     With them, each N-year load has three intervals: over the seeds only (``n_year_load_low`` /
     ``_high``), over the joint model only (``n_year_load_joint_low`` / ``_high``: the bins' fits,
     the refits' weights) and over both (``n_year_load_both_low`` / ``_high``: refit k's weights
@@ -560,23 +571,24 @@ def long_term_analysis(
     if record_probabilities is not None:
         refits = np.asarray(record_probabilities, dtype=float) * simulated
         record_refits = refits.shape[0]
+        outside = np.zeros(record_refits) if record_left_out is None else np.asarray(record_left_out, dtype=float)
         quantiles = [(1 - confidence) / 2, (1 + confidence) / 2]
         for m in range(len(models)):
             for r, target in enumerate(targets):
-                joint_draws = np.array([n_year_value(refits[k], location[m], scale[m], target, power) for k in range(record_refits)])
-                joint_draws = joint_draws[np.isfinite(joint_draws)]
+                joint_draws = np.array([n_year_value(refits[k], location[m], scale[m], target, power, outside[k]) for k in range(record_refits)])
+                joint_draws = joint_draws[~np.isnan(joint_draws)]
                 if joint_draws.size:
-                    interval["joint_low"][m, r], interval["joint_high"][m, r] = np.quantile(joint_draws, quantiles)
+                    interval["joint_low"][m, r], interval["joint_high"][m, r] = _quantiles(joint_draws, quantiles)
                 if n_bootstrap:
                     both_draws = np.array(
                         [
-                            n_year_value(refits[k], bootstrap_location[m, k % n_bootstrap], bootstrap_scale[m, k % n_bootstrap], target, power)
+                            n_year_value(refits[k], bootstrap_location[m, k % n_bootstrap], bootstrap_scale[m, k % n_bootstrap], target, power, outside[k])
                             for k in range(record_refits)
                         ]
                     )
-                    both_draws = both_draws[np.isfinite(both_draws)]
+                    both_draws = both_draws[~np.isnan(both_draws)]
                     if both_draws.size:
-                        interval["both_low"][m, r], interval["both_high"][m, r] = np.quantile(both_draws, quantiles)
+                        interval["both_low"][m, r], interval["both_high"][m, r] = _quantiles(both_draws, quantiles)
     alternatives = dict(joint_model_probabilities or {})
     by_joint_model = np.full((len(models), len(alternatives), return_periods.size), np.nan)
     for a, weights in enumerate(alternatives.values()):
@@ -594,6 +606,18 @@ def long_term_analysis(
         for m in range(len(models)):
             draws = np.array([exceedance(loads, probability, bootstrap_location[m, k], bootstrap_scale[m, k], power) for k in range(n_bootstrap)])
             band[:, m] = np.quantile(draws, [(1 - confidence) / 2, (1 + confidence) / 2], axis=0)
+    both_band = None
+    if record_probabilities is not None and n_bootstrap:
+        # The exceedance curve over seeds and joint model together, paired as the N-year loads are.
+        both_band = np.full((2,) + per_state.shape, np.nan)
+        for m in range(len(models)):
+            draws = np.array(
+                [
+                    np.minimum(exceedance(loads, refits[k], bootstrap_location[m, k % n_bootstrap], bootstrap_scale[m, k % n_bootstrap], power) + outside[k], 1.0)
+                    for k in range(record_refits)
+                ]
+            )
+            both_band[:, m] = np.quantile(draws, [(1 - confidence) / 2, (1 + confidence) / 2], axis=0)
     ds = xr.Dataset(
         {
             "bin_significant_height": ("bin", bins.significant_height),
@@ -625,6 +649,9 @@ def long_term_analysis(
     if record_probabilities is not None:
         for name, value in interval.items():
             ds[f"n_year_load_{name}"] = (("model", "return_period"), value)
+    if both_band is not None:
+        ds["annual_exceedance_both_low"] = (("model", "load"), annual(both_band[0], states_per_year))
+        ds["annual_exceedance_both_high"] = (("model", "load"), annual(both_band[1], states_per_year))
     if alternatives:
         ds = ds.assign_coords(joint_model=("joint_model", np.array(list(alternatives), dtype=str)))
         ds["n_year_load_by_joint_model"] = (("model", "joint_model", "return_period"), by_joint_model)
@@ -650,6 +677,14 @@ def long_term_analysis(
     ds = with_attributes(ds)
     ds["n_year_load"].attrs["exceedance_probability_per_state"] = targets
     return ds
+
+
+def _quantiles(draws: np.ndarray, quantiles) -> np.ndarray:
+    """Quantiles of draws some of which are +inf (refits beyond the grid): a quantile that
+    reaches into them is +inf (numpy's interpolation between two infinities would give NaN)."""
+    largest = np.finfo(float).max
+    values = np.quantile(np.where(np.isinf(draws), largest, draws), quantiles)
+    return np.where(values > 1e300, np.inf, values)
 
 
 def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9, n_bootstrap: int = 200, confidence: float = 0.9, seed: int = 0) -> xr.Dataset:
@@ -747,7 +782,70 @@ def matching_fractile(contour: xr.Dataset, long_term: xr.Dataset) -> xr.DataArra
             cdf = np.exp(-np.exp(-z[np.isfinite(z)]))
             if cdf.size and math.isfinite(x):
                 values[m, r] = float(cdf.min())
-    return xr.DataArray(values, dims=("model", "return_period"), coords={"model": contour["model"].values, "return_period": periods}, name="matching_fractile", attrs=attributes("matching_fractile"))
+    coords = {"model": contour["model"], "return_period": contour["return_period"].sel(return_period=periods)}
+    return xr.DataArray(values, dims=("model", "return_period"), coords=coords, name="matching_fractile", attrs=attributes("matching_fractile"))
+
+
+def contour_record_interval(contour: xr.Dataset, long_term: xr.Dataset, record_models, method: str = "iform", steepness_limit="dnv", gamma=None) -> xr.Dataset:
+    """The contour method's design value over the record bootstrap: each refit's contour
+    (truncated at the steepness limit) and its design points, the state-maximum law at each point
+    interpolated from the long-term bins' Gumbel fits (linear over the simulated bins' (Hs, Tz),
+    the nearest bin outside them), the largest fractile load over the points. The surrogate's
+    relative spread is applied to the simulated design value (refit k gives ``design_load x
+    D_k / D_own``, D the surrogate's design value, D_own at the contour's own points), so that the
+    interpolation's bias cancels. Returns, per model and return period, ``design_load_joint_low``
+    / ``_high`` (the contour's ``confidence``) and ``design_load_surrogate`` (D_own: how far the
+    interpolated law is from the simulated one)."""
+    import scipy.interpolate
+
+    from .site import contour as site_contour
+    from .site import design_points
+    from .steepness import parse_steepness_limit, truncate_contour
+
+    limit = parse_steepness_limit(steepness_limit, "steepness_limit")
+    power = float(contour.attrs["state_duration_hours"]) * 3600.0 / float(long_term.attrs["simulated_window_s"])
+    fractile = float(contour.attrs["fractile"])
+    confidence = float(contour.attrs.get("confidence", 0.9))
+    points = contour.sizes["contour_point"]
+    simulated = long_term["bin_seeds"].values > 0
+    where = np.column_stack([long_term["bin_significant_height"].values, long_term["bin_zero_crossing_period"].values])[simulated]
+    models = list(contour["model"].values)
+    periods = contour["return_period"].values
+    low, high, surrogate = (np.full((len(models), periods.size), np.nan) for _ in range(3))
+    chosen = {period: [design_points(truncate_contour(site_contour(model, period, method), limit, gamma), points) for model in record_models] for period in periods}
+    for m, model in enumerate(models):
+        location = long_term["short_term_location"].sel(model=model).values[simulated]
+        scale = long_term["short_term_scale"].sel(model=model).values[simulated]
+        finite = np.isfinite(location) & np.isfinite(scale)
+        values = np.column_stack([location[finite], scale[finite]])
+        linear = scipy.interpolate.LinearNDInterpolator(where[finite], values)
+        nearest = scipy.interpolate.NearestNDInterpolator(where[finite], values)
+
+        def design(at):
+            law = linear(at)
+            missing = ~np.isfinite(law).all(axis=1)
+            law[missing] = nearest(at[missing])
+            loads = state_location(law[:, 0], law[:, 1], power) - law[:, 1] * np.log(-np.log(fractile))
+            return float(np.nanmax(loads))
+
+        for r, period in enumerate(periods):
+            own = np.column_stack([contour["significant_height"].sel(return_period=period).values, contour["zero_crossing_period"].sel(return_period=period).values])
+            surrogate[m, r] = design(own)
+            simulated_design = float(contour["design_load"].sel(model=model, return_period=period))
+            draws = np.array([design(at) for at in chosen[period]]) * simulated_design / surrogate[m, r]
+            draws = draws[np.isfinite(draws)]
+            if draws.size:
+                low[m, r], high[m, r] = np.quantile(draws, [(1 - confidence) / 2, (1 + confidence) / 2])
+    ds = xr.Dataset(
+        {
+            "design_load_joint_low": (("model", "return_period"), low),
+            "design_load_joint_high": (("model", "return_period"), high),
+            "design_load_surrogate": (("model", "return_period"), surrogate),
+        },
+        coords={"model": contour["model"], "return_period": contour["return_period"]},
+    )
+    ds.attrs["record_refits"] = len(record_models)
+    return with_attributes(ds)
 
 
 def failure_probability(
@@ -935,14 +1033,15 @@ def important_bins(long_term: xr.Dataset, share: float = 0.99, weight_sets=()) -
     return np.flatnonzero(near & simulated)
 
 
-def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.ndarray, weight_sets=()) -> float:
+def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.ndarray, weight_sets=(), threshold: float | None = None) -> float:
     """An upper bound on the exceedance probability per state, at each model's N-year load
     (longest return period), that the bins not yet simulated can add, all of them below the
     lowest simulated Hs row: if the largest load of a sea state does not decrease with Hs at a
     given Tz, a lower bin exceeds that load no more often than the simulated bin above it at
     its Tz, or, where the row has no bin at that Tz, than the row's most exceeded bin. Largest
     over the models, and over ``weight_sets`` (other weights of the same bins, each at its own
-    N-year load)."""
+    N-year load). With a ``threshold``, the weight sets are looked at only if the bins' own
+    weights keep the bound at or below it (otherwise it is above the threshold already)."""
     remaining = ~simulated
     if not remaining.any():
         return 0.0
@@ -950,34 +1049,57 @@ def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.nda
     row = simulated & (bins.significant_height == lowest)
     power = float(analysis.attrs["window_to_state_power"])
     target = float(np.atleast_1d(analysis["n_year_load"].attrs["exceedance_probability_per_state"])[-1])
-    bound = 0.0
-    for model in analysis["model"].values:
-        location = analysis["short_term_location"].sel(model=model).values
-        scale = analysis["short_term_scale"].sel(model=model).values
-        for index, weights in enumerate([bins.probability, *weight_sets]):
-            weights = np.asarray(weights, dtype=float)
-            if index == 0:
-                value = float(analysis["n_year_load"].sel(model=model).isel(return_period=-1))
-            else:
-                value = n_year_value(weights * simulated, location, scale, target, power)
-            if not math.isfinite(value):
-                return math.inf
-            exceeded = survival(value, location[row], scale[row], power)
-            by_period = dict(zip(bins.zero_crossing_period[row], exceeded))
-            worst = float(exceeded.max())
-            above = np.array([by_period.get(t, worst) for t in bins.zero_crossing_period[remaining]])
-            bound = max(bound, float((weights[remaining] * above).sum()))
+    def one(weights, location, scale, value=None):
+        weights = np.asarray(weights, dtype=float)
+        if value is None:
+            value = n_year_value(weights * simulated, location, scale, target, power)
+        if not math.isfinite(value):
+            return math.inf
+        exceeded = survival(value, location[row], scale[row], power)
+        by_period = dict(zip(bins.zero_crossing_period[row], exceeded))
+        worst = float(exceeded.max())
+        above = np.array([by_period.get(t, worst) for t in bins.zero_crossing_period[remaining]])
+        return float((weights[remaining] * above).sum())
+
+    fits = [(analysis["short_term_location"].sel(model=m).values, analysis["short_term_scale"].sel(model=m).values) for m in analysis["model"].values]
+    own = [float(analysis["n_year_load"].sel(model=m).isel(return_period=-1)) for m in analysis["model"].values]
+    bound = max(one(bins.probability, location, scale, value) for (location, scale), value in zip(fits, own))
+    if threshold is not None and bound > threshold:
+        return bound
+    for weights in weight_sets:
+        for location, scale in fits:
+            bound = max(bound, one(weights, location, scale))
+            if threshold is not None and bound > threshold:
+                return bound
     return bound
 
 
-def _reweight_all(bins: SeaStateBins, models):
-    """(model, bin) probabilities of the same bins under each model, and the probability each
-    puts beyond the grid's Hs or in cells that are not bins; (None, None) without models."""
+# The refits whose bins get the full seeds: the central share of them by their N-year Hs, a margin
+# beyond the 90 % intervals reported.
+CENTRAL_REFITS = 0.95
+
+
+def _central_refits(models, outside, target) -> np.ndarray:
+    """Indices of the refits whose N-year Hs lies in the central ``CENTRAL_REFITS`` of all
+    refits', among those the grid reaches."""
+    models = list(models)
+    alpha = float(target)
+    heights = np.array([float(model.height_quantile(1.0 - alpha)[0]) for model in models])
+    low, high = np.quantile(heights, [(1 - CENTRAL_REFITS) / 2, (1 + CENTRAL_REFITS) / 2])
+    return np.flatnonzero((heights >= low) & (heights <= high) & (np.asarray(outside) < target))
+
+
+def refit_weights(bins: SeaStateBins, models):
+    """(model, bin) probabilities of the same bins under each model, and (model,) the
+    probability each puts outside them: beyond the grid in Hs or Tz, or in cells that are not
+    bins (what the steepness limit cuts is not outside: it cannot occur); (None, None) without
+    models."""
     models = list(models)
     if not models:
         return None, None
     pairs = [reweighted_bins(bins, model) for model in models]
-    return np.array([p for p, _ in pairs]), np.array([left["outside_bins"] + left["height_beyond_grid"] for _, left in pairs])
+    outside = [left["outside_bins"] + left["height_beyond_grid"] + left["period_beyond_grid"] for _, left in pairs]
+    return np.array([p for p, _ in pairs]), np.array(outside)
 
 
 def _as_bins(ds: xr.Dataset) -> xr.Dataset:
@@ -1003,6 +1125,7 @@ def run_long_term(
     progress=None,
     record_models=(),
     joint_models=None,
+    record_weights=None,
 ):
     """The full long-term analysis of ``base`` over ``bins``, spending cases where they matter.
 
@@ -1011,8 +1134,10 @@ def run_long_term(
     model): other joint models, each re-weighting the same bins (make ``bins`` with
     ``discretise(..., cover=[*record_models, *joint_models.values()])`` so that the grid reaches
     where each of them decides the N-year load). The pilot's stopping rule and the choice of
-    bins for the full seeds count every one of these weightings, so a refit whose tail reaches
-    further gets its bins simulated too.
+    bins for the full seeds count these weightings (the refits inside the central 95 % by their
+    N-year Hs, which decide the 90 % intervals), so a refit whose tail reaches further gets its
+    bins simulated too. ``record_weights``: the refits' weights of these bins,
+    ``refit_weights(bins, record_models)``, when several runs over the same bins share them.
 
     Pilot: ``pilot_seeds`` random seas per bin, row by row of Hs from the top down
     (``rows_per_step`` rows at a time), until the bins below can add at most ``relative_bound``
@@ -1031,9 +1156,16 @@ def run_long_term(
     heights, periods = bins.significant_height, bins.zero_crossing_period
     target = exceedance_probability(float(np.max(return_periods)), bins.state_duration)
     joint_models = dict(joint_models or {})
-    record_probabilities, record_outside = _reweight_all(bins, record_models)
+    record_probabilities, record_outside = record_weights if record_weights is not None else refit_weights(bins, record_models)
     alternative_probabilities = {name: reweighted_bins(bins, model)[0] for name, model in joint_models.items()}
-    weight_sets = [*(record_probabilities if record_probabilities is not None else []), *alternative_probabilities.values()]
+    # A refit whose tail reaches beyond the grid by the N-year exceedance itself is +inf in the
+    # intervals whatever is simulated: it takes no part in choosing bins.
+    reachable = [] if record_probabilities is None else [p for p, out in zip(record_probabilities, record_outside) if out < target]
+    weight_sets = [*reachable, *alternative_probabilities.values()]
+    # Full seeds go to the bins that the refits inside the intervals need: a refit beyond the
+    # interval's quantiles decides nothing but its own rank, which its pilot seeds settle.
+    central = [] if record_probabilities is None else [record_probabilities[k] for k in _central_refits(record_models, record_outside, target)]
+    seed_sets = [*central, *alternative_probabilities.values()]
     rows = np.unique(heights)[::-1]
     simulated = np.zeros(bins.n_bins, dtype=bool)
     parts, bound = [], math.inf
@@ -1044,11 +1176,11 @@ def run_long_term(
         simulated[chosen] = True
         results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
         analysis = long_term_analysis(results, bins, return_periods, n_bootstrap=0)
-        bound = lower_rows_bound(analysis, bins, simulated, weight_sets)
+        bound = lower_rows_bound(analysis, bins, simulated, weight_sets, threshold=relative_bound * target)
         if bound <= relative_bound * target:
             break
     if seeds > pilot_seeds:
-        chosen = important_bins(analysis, share, weight_sets)
+        chosen = important_bins(analysis, share, seed_sets)
         cases, coordinates = sea_state_cases(base, heights[chosen], periods[chosen], seeds, sea_seed, points=chosen, skip=pilot_seeds)
         parts.append(_as_bins(simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)))
     results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
@@ -1061,11 +1193,13 @@ def run_long_term(
         n_bootstrap=n_bootstrap,
         record_probabilities=record_probabilities,
         joint_model_probabilities=alternative_probabilities or None,
+        record_left_out=record_outside,
     )
     bound = lower_rows_bound(analysis, bins, simulated, weight_sets)
     if record_probabilities is not None:
         analysis.attrs["record_refits_left_out_relative_median"] = float(np.median(record_outside) / target)
         analysis.attrs["record_refits_left_out_relative_largest"] = float(record_outside.max() / target)
+        analysis.attrs["record_refits_beyond_the_grid"] = int((record_outside >= target).sum())
     analysis.attrs.update(
         {
             "pilot_seeds": pilot_seeds,
@@ -1107,9 +1241,13 @@ def run_contour(
     from .steepness import parse_steepness_limit, truncate_contour
 
     limit = parse_steepness_limit(steepness_limit, "steepness_limit")
-    parts = []
+    from .steepness import DNV_LIMIT
+
+    parts, truncated_share = [], []
     for index, period in enumerate(np.atleast_1d(np.asarray(return_periods, dtype=float))):
-        chosen = design_points(truncate_contour(contour(joint, period, method), limit, gamma), points)
+        fitted = contour(joint, period, method)
+        truncated_share.append(float((limit or DNV_LIMIT).exceeded(fitted[:, 0], fitted[:, 1], gamma).mean()))
+        chosen = design_points(truncate_contour(fitted, limit, gamma), points)
         cases, coordinates = sea_state_cases(base, chosen[:, 0], chosen[:, 1], seeds, sea_seed, stride=seeds, points=index * points + np.arange(points))
         ds = simulate_sea_states(cases, coordinates, window, spinup, models, progress=progress)
         ds = ds.assign_coords(
@@ -1119,7 +1257,24 @@ def run_contour(
         parts.append(ds.drop_vars("point"))
     results = parts[0] if len(parts) == 1 else concatenate_cases(parts)
     analysis = contour_analysis(results, joint.state_duration, fractile, n_bootstrap=n_bootstrap)
-    analysis.attrs.update({"contour_method": method, "seeds": seeds, "steepness_limit": limit.name if limit is not None else "none"})
+    extent = record_extent(getattr(joint, "record", None))
+    hs, tz = analysis["significant_height"].values, analysis["zero_crossing_period"].values
+    analysis["contour_point_beyond_record_height"] = (("return_period", "contour_point"), extent.beyond_height(hs).astype(np.int8))
+    analysis["contour_point_outside_record_hull"] = (("return_period", "contour_point"), extent.outside_hull(hs, tz).astype(np.int8))
+    governing = np.nanargmax(np.where(np.isfinite(analysis["fractile_load"].values), analysis["fractile_load"].values, -np.inf), axis=2)
+    analysis["design_point_beyond_record_height"] = (("model", "return_period"), np.take_along_axis(analysis["contour_point_beyond_record_height"].values[None], governing[..., None], axis=2)[..., 0])
+    for name in ("contour_point_beyond_record_height", "contour_point_outside_record_hull", "design_point_beyond_record_height"):
+        analysis[name].attrs = attributes(name)
+    analysis.attrs.update(
+        {
+            "contour_method": method,
+            "seeds": seeds,
+            "steepness_limit": limit.name if limit is not None else "none",
+            # The fitted contour's points beyond the limit (DNV's, when none is in force), per return period.
+            "contour_share_beyond_steepness_limit": np.array(truncated_share),
+            **extent.attrs(),
+        }
+    )
     return results, analysis
 
 
@@ -1175,6 +1330,7 @@ def plan_site_states(
     gamma=None,
     steepness_limit="dnv",
     steepness_handling: str = "move",
+    cover=(),
 ) -> SiteStates:
     """The sea states of a site campaign: the bins of the joint model (or the given ``bins`` of a
     scatter table) for the long-term analysis, the design points of each return period's contour
@@ -1190,7 +1346,9 @@ def plan_site_states(
     attrs = {}
     if method in ("long-term", "both"):
         if bins is None:
-            bins = discretise(joint, float(periods.max()), height_step, period_step, relative_left_out, steepness_limit=limit or "none", steepness_handling=steepness_handling, gamma=gamma)
+            bins = discretise(
+                joint, float(periods.max()), height_step, period_step, relative_left_out, steepness_limit=limit or "none", steepness_handling=steepness_handling, gamma=gamma, cover=cover
+            )
         n = bins.n_bins
         parts.append(("long-term", np.arange(n), np.full(n, -1), np.full(n, np.nan), bins.significant_height, bins.zero_crossing_period, bins.probability))
         attrs.update({f"left_out_{reason}": value for reason, value in bins.left_out.items()})
@@ -1213,6 +1371,9 @@ def plan_site_states(
         for name, attribute in BIN_FLAGS.items():
             values = getattr(bins, attribute)
             flags[name] = np.concatenate([values, np.zeros(contour_count, dtype=values.dtype)]).astype(float if values.dtype.kind == "f" else np.int8)
+        if bins.cell is not None:
+            flags["bin_cell"] = np.concatenate([bins.cell, np.full(contour_count, -1)]).astype(np.int64)
+            attrs.update(grid_attributes(bins))
     return SiteStates(
         method_column,
         columns[0].astype(np.int64),
@@ -1236,6 +1397,39 @@ BIN_FLAGS = {
     "bin_beyond_record_height": "beyond_record_height",
     "bin_outside_record_hull": "outside_record_hull",
 }
+# Attribute names of the grid a site campaign's bins were cut from (to re-weight them later).
+GRID_ATTRIBUTES = ("bin_grid_height_edges", "bin_grid_period_edges", "bin_grid_sub_steps", "bin_grid_gamma")
+
+
+def grid_attributes(bins: SeaStateBins) -> dict:
+    """The grid of ``bins`` as attributes (none for a scatter table's bins)."""
+    grid = bins.grid
+    if grid is None:
+        return {}
+    return {
+        "bin_grid_height_edges": grid.height_edges,
+        "bin_grid_period_edges": grid.period_edges,
+        "bin_grid_sub_steps": grid.sub_steps,
+        "bin_grid_gamma": math.nan if grid.gamma is None else grid.gamma,
+    }
+
+
+def _grid_from_attributes(attrs: dict):
+    from .steepness import parse_steepness_limit
+
+    if not all(name in attrs for name in GRID_ATTRIBUTES):
+        return None
+    limit = parse_steepness_limit(str(attrs.get("steepness_limit", "none")), "steepness_limit")
+    gamma = float(attrs["bin_grid_gamma"])
+    handling = str(attrs.get("steepness_handling", "move"))
+    return BinGrid(
+        np.asarray(attrs["bin_grid_height_edges"], dtype=float),
+        np.asarray(attrs["bin_grid_period_edges"], dtype=float),
+        int(attrs["bin_grid_sub_steps"]),
+        limit,
+        handling if handling in STEEPNESS_HANDLINGS else "move",
+        None if math.isnan(gamma) else gamma,
+    )
 
 
 def bins_from_results(results: xr.Dataset) -> SeaStateBins:
@@ -1258,13 +1452,23 @@ def bins_from_results(results: xr.Dataset) -> SeaStateBins:
             values[unique] = results[name].values[long_term_cases][first]
         flags[attribute] = values if attribute == "moved_probability" else values.astype(bool)
     attrs = {key: results.attrs[key] for key in ("steepness_limit", "steepness_limit_description", "steepness_handling", "record_largest_significant_height") if key in results.attrs}
-    return SeaStateBins(full["hs"], full["tz"], full["p"], np.array([]), np.array([]), float(results.attrs["state_duration_hours"]), left_out, attrs=attrs, **flags)
+    grid, cell = None, None
+    if "bin_cell" in results.coords and _grid_from_attributes(results.attrs) is not None:
+        grid = _grid_from_attributes(results.attrs)
+        cell = np.full(size, -1, dtype=np.int64)
+        cell[unique] = results["bin_cell"].values[long_term_cases][first]
+    return SeaStateBins(
+        full["hs"], full["tz"], full["p"], np.array([]) if grid is None else grid.height_edges, np.array([]) if grid is None else grid.period_edges,
+        float(results.attrs["state_duration_hours"]), left_out, attrs=attrs, grid=grid, cell=cell, **flags,
+    )
 
 
-def site_campaign_analysis(results: xr.Dataset, n_bootstrap: int = 200, confidence: float = 0.9, fractile: float = 0.9, seed: int = 0) -> xr.Dataset:
+def site_campaign_analysis(results: xr.Dataset, n_bootstrap: int = 200, confidence: float = 0.9, fractile: float = 0.9, seed: int = 0, record_models=()) -> xr.Dataset:
     """A site campaign's results -> per population (one combination of the gridded swept
     parameters, attribute ``population_keys``): the long-term analysis of its bins and the
-    contour method at its contour points, along ``population``."""
+    contour method at its contour points, along ``population``. ``record_models``: the refits
+    of the campaign's record bootstrap, which re-weight each population's bins (the intervals over
+    the joint model and over both)."""
     keys = [str(k) for k in np.atleast_1d(results.attrs.get("population_keys", [])) if str(k)]
     index, groups = group_cases(results, keys, dim="population")
     long_term_periods = np.atleast_1d(np.asarray(results.attrs["site_return_periods"], dtype=float))
@@ -1279,7 +1483,10 @@ def site_campaign_analysis(results: xr.Dataset, n_bootstrap: int = 200, confiden
         if in_long_term.any():
             subset = population.isel(case=np.flatnonzero(in_long_term))
             bins = bins_from_results(subset)
-            analysis = long_term_analysis(subset, bins, long_term_periods, n_bootstrap=n_bootstrap, confidence=confidence, seed=seed, loads=loads)
+            weights, outside = refit_weights(bins, record_models) if record_models and bins.grid is not None else (None, None)
+            analysis = long_term_analysis(
+                subset, bins, long_term_periods, n_bootstrap=n_bootstrap, confidence=confidence, seed=seed, loads=loads, record_probabilities=weights, record_left_out=outside
+            )
             pieces.append(analysis)
         in_contour = population["site_method"].values == "contour"
         if in_contour.any():

@@ -34,6 +34,7 @@ with that delta fixed -- the same estimate to the search's tolerance, in a fract
 from __future__ import annotations
 
 import math
+import os
 import warnings
 
 import numpy as np
@@ -89,6 +90,8 @@ def record_blocks(record: SeaStates, block="month", key: str = "site.bootstrap_b
         hours = np.arange(n) * record.state_duration
         span = n * record.state_duration
     length = block * 24.0
+    if length < record.state_duration:
+        raise SiteError(key, block, f"at least one sea state ({record.state_duration / 24.0:.4g} days)")
     if length * 2 > span:
         raise SiteError(key, block, f"at most half the record's span ({span / 48.0:.4g} days), so that it holds two blocks")
     labels = np.floor(hours / length).astype(np.int64)
@@ -112,8 +115,8 @@ def resample(blocks: list[np.ndarray], strata: np.ndarray, rng: np.random.Genera
 
 class _HeightError:
     """virocon's weighted least-squares error of the exponentiated Weibull law of Hs (quadratic
-    weights, plotting positions (i - 0.5) / n), with the sample's constant terms computed once.
-    The expressions are virocon's, so that the error is the same number."""
+    weights, plotting positions (i - 0.5) / n), with the sample's constant terms computed once and
+    the powers of virocon's expressions taken through logarithms (the same error to rounding)."""
 
     def __init__(self, heights: np.ndarray):
         x = np.sort(np.asarray(heights, dtype=float))
@@ -121,47 +124,64 @@ class _HeightError:
         p = (np.arange(1, n + 1) - 0.5) / n
         weights = x**2 / np.sum(x**2)
         keep = np.nonzero(x)
-        self.x, self.p, self.w = x[keep], p[keep], weights[keep]
+        self.x, self.w = x[keep], weights[keep]
+        self.log_p = np.log(p[keep])
         self.x_star = np.log10(self.x)
         self.x_star_bar = np.sum(self.w * self.x_star)
 
     def alpha_beta(self, delta: float):
-        q = -np.log(1 - self.p ** (1 / delta))
-        p_star = np.log10(q)
+        # p ** (1 / delta), then -log(1 - that) as virocon writes them.
+        log_q = np.log(-np.log1p(-np.exp(self.log_p / delta)))
+        p_star = log_q / math.log(10.0)
         p_star_bar = np.sum(self.w * p_star)
         dividend = np.sum(self.w * p_star * self.x_star) - p_star_bar * self.x_star_bar
         divisor = np.sum(self.w * p_star**2) - p_star_bar**2
         a_hat = self.x_star_bar - dividend / divisor * p_star_bar
-        return 10**a_hat, divisor / dividend, q
+        return 10**a_hat, divisor / dividend, log_q
 
     def __call__(self, delta: float) -> float:
-        alpha, beta, q = self.alpha_beta(delta)
-        return float(np.sum(self.w * (self.x - alpha * q ** (1 / beta)) ** 2))
+        alpha, beta, log_q = self.alpha_beta(delta)
+        return float(np.sum(self.w * (self.x - alpha * np.exp(log_q / beta)) ** 2))
 
 
-def height_delta(heights: np.ndarray, start: float, spread: float = 0.5) -> float:
+# The refits' delta spreads over a factor of ten and more (the law's shapes trade off against each
+# other), so the search runs over ln(delta), this factor either side of the start, and moves out
+# if the minimum sits at a bound.
+SEARCH_FACTOR = 8.0
+# The error is flat about its minimum: 1e-4 in ln(delta) (virocon's own search stops at 1e-4 in
+# delta) moves the fitted law far less than any resample does, in 9-11 evaluations.
+SEARCH_TOLERANCE = 1e-4
+
+
+def height_delta(heights: np.ndarray, start: float) -> float:
     """The exponentiated-Weibull shape delta of Hs that minimises virocon's weighted least-squares
-    error, searched (bounded Brent) within a factor ``1 + spread`` of ``start``; widened when
-    the minimum sits at a bound."""
+    error: a bounded Brent search over ln(delta) within a factor ``SEARCH_FACTOR`` of ``start``
+    (to ``SEARCH_TOLERANCE`` in ln(delta)), moved out while the minimum sits at a bound."""
     import scipy.optimize
 
     error = _HeightError(heights)
-    low, high = start / (1 + spread), start * (1 + spread)
+    centre, half = math.log(start), math.log(SEARCH_FACTOR)
+
+    def objective(log_delta):
+        return error(math.exp(log_delta))
+
     with np.errstate(all="ignore"):
-        for _ in range(6):
-            found = scipy.optimize.minimize_scalar(error, bounds=(low, high), method="bounded", options={"xatol": 1e-6 * start})
-            delta = float(found.x)
-            if delta < low * (1 + 1e-3):
-                low, high = low / (1 + spread) ** 2, low * (1 + 1e-3)
-            elif delta > high * (1 - 1e-3):
-                low, high = high * (1 - 1e-3), high * (1 + spread) ** 2
+        for _ in range(8):
+            low, high = centre - half, centre + half
+            found = scipy.optimize.minimize_scalar(objective, bounds=(low, high), method="bounded", options={"xatol": SEARCH_TOLERANCE})
+            log_delta = float(found.x)
+            if log_delta < low + 1e-3:
+                centre = low
+            elif log_delta > high - 1e-3:
+                centre = high
             else:
                 break
-    return delta
+    return math.exp(log_delta)
 
 
-def refit(record: SeaStates, indices: np.ndarray, kind: str, delta: float | None):
-    """The joint model refitted to the states ``indices`` of ``record``."""
+def refit(record: SeaStates, indices: np.ndarray, kind: str, delta: float | None, start=None):
+    """The joint model refitted to the states ``indices`` of ``record`` (``start``: the record's
+    own fit, whose coefficients start the refit's least-squares fits)."""
     states = SeaStates(
         record.significant_height[indices],
         record.zero_crossing_period[indices],
@@ -173,15 +193,25 @@ def refit(record: SeaStates, indices: np.ndarray, kind: str, delta: float | None
         delta = height_delta(states.significant_height, delta)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return fit_joint_model(states, kind, height_delta=delta)
+        return fit_joint_model(states, kind, height_delta=delta, start=start)
 
 
-def bootstrap_joint_models(joint, refits: int = 200, block="month", seed: int = 0, progress=None) -> list:
+def usable_cores() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def bootstrap_joint_models(joint, refits: int = 200, block="month", seed: int = 0, progress=None, workers: int | None = None) -> list:
     """``refits`` joint models of the same kind as ``joint``, each fitted to a block-bootstrap
     resample of ``joint``'s record; resample k is drawn from its own stream ``[seed, k]``, so
-    the first k refits do not depend on how many follow. A resample the model cannot be fitted to
-    (a rare degenerate draw) is drawn again from the next stream of its own."""
+    the first k refits do not depend on how many follow, nor on ``workers`` (threads; default:
+    the usable cores -- the refits' array arithmetic runs outside the interpreter lock). A
+    resample the model cannot be fitted to (a rare degenerate draw) is drawn again from the next
+    stream of its own."""
     refits = check_integer("site.record_bootstrap", refits, ge=20, le=LARGEST_BOOTSTRAP)
+    workers = usable_cores() if workers is None else check_integer("workers", workers, ge=1, le=1024)
     record = getattr(joint, "record", None)
     if record is None:
         raise SiteError("site.record_bootstrap", refits, "a joint model fitted to a record (a scatter table has no record to resample)")
@@ -189,33 +219,55 @@ def bootstrap_joint_models(joint, refits: int = 200, block="month", seed: int = 
         raise SiteError("joint model", joint.kind, "one of " + ", ".join(JOINT_MODELS))
     blocks, strata = record_blocks(record, block)
     delta = joint.fitted.get("hs_delta")
-    models = []
-    for k in range(refits):
+
+    def one(k: int):
         for attempt in range(10):
             rng = np.random.default_rng([seed, k, attempt])
             try:
-                models.append(refit(record, resample(blocks, strata, rng), joint.kind, delta))
-                break
+                return refit(record, resample(blocks, strata, rng), joint.kind, delta, joint)
             except SiteError:
                 continue
-        else:
-            raise SiteError("site record", record.source, "a record whose block-bootstrap resamples the joint model can be fitted to")
-        if progress is not None:
-            progress(k + 1, refits)
+        raise SiteError("site record", record.source, "a record whose block-bootstrap resamples the joint model can be fitted to")
+
+    if workers == 1:
+        models = []
+        for k in range(refits):
+            models.append(one(k))
+            if progress is not None:
+                progress(k + 1, refits)
+        return models
+    from concurrent.futures import ThreadPoolExecutor
+
+    with warnings.catch_warnings():
+        # The fits silence their warnings themselves; doing it once here keeps the threads from
+        # racing over the global filters.
+        warnings.simplefilter("ignore")
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            models = []
+            for k, model in enumerate(pool.map(one, range(refits))):
+                models.append(model)
+                if progress is not None:
+                    progress(k + 1, refits)
     return models
 
 
-def refit_probabilities(bins, models) -> tuple[np.ndarray, np.ndarray]:
-    """The same bins' probabilities under each of ``models``: (model, bin), and the probability
-    each model puts outside the bins (model,)."""
-    from .long_term import reweighted_bins
+def grid_cover(models, return_period: float = 100.0, share: float = 0.97) -> list:
+    """The refits a long-term grid should reach: those whose N-year Hs is not above the ``share``
+    quantile of the refits'. An interval of 90 % is decided by the refits between its 5 % and 95 %
+    quantiles, so the few heaviest tails need not stretch the grid (and the rows simulated) to
+    where they alone decide: their probability beyond the grid counts as exceeding every load
+    (``long_term_analysis``'s ``record_left_out``), which puts them above the interval's end."""
+    from ..errors import check_number
+    from .site import exceedance_probability
 
-    probability = np.empty((len(models), bins.n_bins))
-    outside = np.empty(len(models))
-    for k, model in enumerate(models):
-        probability[k], left_out = reweighted_bins(bins, model)
-        outside[k] = sum(left_out.values())
-    return probability, outside
+    share = check_number("share", share, gt=0, le=1)
+    models = list(models)
+    if not models:
+        return []
+    alpha = exceedance_probability(return_period, models[0].state_duration)
+    heights = np.array([float(model.height_quantile(1.0 - alpha)[0]) for model in models])
+    bound = np.quantile(heights, share)
+    return [model for model, height in zip(models, heights) if height <= bound]
 
 
-__all__ = ["BLOCK_NAMES", "bootstrap_joint_models", "height_delta", "parse_block", "record_blocks", "refit_probabilities", "resample"]
+__all__ = ["BLOCK_NAMES", "bootstrap_joint_models", "height_delta", "parse_block", "grid_cover", "record_blocks", "resample"]

@@ -321,18 +321,25 @@ def _virocon():
     return virocon
 
 
-def fit_joint_model(states: SeaStates, model: str = "omae2020", height_delta: float | None = None) -> JointModel:
+def fit_joint_model(states: SeaStates, model: str = "omae2020", height_delta: float | None = None, start: "JointModel | None" = None) -> JointModel:
     """Fit virocon's OMAE2020 or DNV Hs-Tz model to a record.
 
     ``height_delta``: the OMAE2020 model's exponentiated-Weibull shape delta of Hs, if already
     found (the record bootstrap's refits find it by a faster search of the same weighted
-    least-squares error, :func:`record_bootstrap.height_delta`); virocon then fits the rest."""
+    least-squares error, :func:`record_bootstrap.height_delta`); virocon then fits the rest.
+    ``start``: a model of the same kind whose dependence functions' coefficients start the
+    least-squares fits of Tz given Hs (a refit starts from the record's own fit, and converges in
+    fewer steps to the same minimum)."""
     check_choice("model", model, JOINT_MODELS)
     virocon = _virocon()
     getter = virocon.get_OMAE2020_Hs_Tz if model == "omae2020" else virocon.get_DNVGL_Hs_Tz
     descriptions, fit_descriptions, _ = getter()
     if height_delta is not None and model == "omae2020":
         descriptions[0]["distribution"] = virocon.ExponentiatedWeibullDistribution(f_delta=float(height_delta))
+    if start is not None and start.kind == model:
+        fitted_dependences = start.model.distributions[1].conditional_parameters
+        for name, dependence in descriptions[1]["parameters"].items():
+            dependence.parameters = dict(fitted_dependences[name].parameters)
     joint = virocon.GlobalHierarchicalModel(descriptions)
     data = np.column_stack([states.significant_height, states.zero_crossing_period])
     with warnings.catch_warnings():
@@ -477,13 +484,29 @@ __all__ = [
 
 
 
+def record_from_site_dataset(ds) -> SeaStates:
+    """The record a site Dataset (:func:`site_dataset`) holds, as :class:`SeaStates`."""
+    time = None
+    if "record_time" in ds:
+        values = ds["record_time"].values
+        # Seconds since 1970 as written, or datetimes if the file was opened with decoded times.
+        time = values.astype("datetime64[s]") if np.issubdtype(values.dtype, np.datetime64) else values.astype(np.int64).astype("datetime64[s]")
+    return SeaStates(
+        np.asarray(ds["record_significant_height"].values, dtype=float),
+        np.asarray(ds["record_zero_crossing_period"].values, dtype=float),
+        float(ds.attrs["state_duration_hours"]),
+        time,
+        str(ds.attrs.get("site_record", "")),
+    )
+
+
 def site_dataset(
     states: SeaStates, joint: JointModel, return_periods=(1.0, 100.0), method: str = "iform", n_points: int = 180, seed: int = 0, steepness_limit="dnv", gamma=None
 ):
     """The site's record and its contours as one Dataset: ``significant_height`` and
     ``zero_crossing_period`` along (``return_period`` in years, ``contour_point``), and the record
-    itself as ``record_significant_height`` / ``record_zero_crossing_period`` along ``sea_state``.
-    With a steepness limit: the contours truncated at it (``truncated_significant_height`` /
+    itself as ``record_significant_height`` / ``record_zero_crossing_period`` (and ``record_time``)
+    along ``sea_state``. With a steepness limit: the contours truncated at it (``truncated_significant_height`` /
     ``truncated_zero_crossing_period`` along ``truncated_point``, NaN past each contour's end)
     and the limit itself (``steepness_limit_zero_crossing_period``, the shortest Tz, along
     ``steepness_limit_significant_height``)."""
@@ -518,6 +541,9 @@ def site_dataset(
         },
         coords={"return_period": periods, "steepness_limit_significant_height": limit_heights},
     )
+    if states.time is not None:
+        # The times let the record be resampled again from this file (calendar-month blocks).
+        ds["record_time"] = ("sea_state", states.time.astype("datetime64[s]").astype(np.int64))
     with_attributes(ds)
     ds.attrs.update(provenance("Sea states of a site: record, joint model of Hs and Tz, environmental contours", "tlp_ti.reliability.site.site_dataset"))
     ds.attrs["source"] += f", virocon {_virocon().__version__}"

@@ -174,18 +174,19 @@ def truncate_contour(coordinates: np.ndarray, limit: SteepnessLimit | None, gamm
     start = int(np.flatnonzero(~beyond)[0])
     order = [(start + i) % n for i in range(n)] + [start]
 
-    def margin(point):
-        return float(point[1] - limit.limiting_zero_crossing_period(np.array([point[0]]), gamma)[0])
+    def margins(points):
+        return points[:, 1] - limit.limiting_zero_crossing_period(points[:, 0], gamma)
 
     def crossing(inside, outside):
-        a, b = np.array(inside), np.array(outside)
-        for _ in range(50):
-            middle = 0.5 * (a + b)
-            if margin(middle) >= 0:
-                a = middle
-            else:
-                b = middle
-        return a
+        # Where the segment meets the limit: three rounds of 32 sub-segments, one vectorised
+        # evaluation each, then the straight line through the last bracket's margins.
+        a, b = np.array(inside, dtype=float), np.array(outside, dtype=float)
+        for _ in range(3):
+            along = a + np.linspace(0.0, 1.0, 33)[:, None] * (b - a)
+            first_out = int(np.argmax(margins(along) < 0))
+            a, b = along[first_out - 1], along[first_out]
+        ma, mb = margins(np.array([a, b]))
+        return a + (b - a) * (ma / (ma - mb) if ma != mb else 0.0)
 
     result, exit_point = [], None
     for previous, current in zip(order[:-1], order[1:]):
