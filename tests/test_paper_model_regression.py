@@ -3,7 +3,8 @@ and set-down options existed: bit for bit, every float variable of a history run
 a regular wave and a random sea, a snapshot) and of a statistics run with fatigue counting.
 
 tests/data/paper_model_outputs.npz was written by running ``_outputs`` below with the engine of
-commit 9e801bc; any later change that moves one bit of the default path fails here."""
+commit 9e801bc on an Intel Xeon; any later change that moves one bit of the default path fails
+here on that processor, and any that moves more than rounding fails on every other."""
 
 from pathlib import Path
 
@@ -38,12 +39,38 @@ def outputs(taichi_cpu):
     return _outputs()
 
 
+# The processor the stored outputs were written on. Taichi's LLVM back end compiles for the host
+# processor, whose instructions (fused multiply-adds, vector widths) round differently: on another
+# kind of processor the same engine differs in the last bits (measured on an AMD EPYC: at most
+# 1e-14 of each variable's largest magnitude), so there the comparison allows 1e-12 of it.
+REFERENCE_PROCESSOR = "Intel(R) Xeon(R) Processor"
+OTHER_PROCESSOR_TOLERANCE = 1e-12
+
+
+def processor() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return ""
+
+
 def test_every_stored_variable_is_reproduced_bit_for_bit(outputs):
     stored = np.load(DATA)
     assert len(stored.files) >= 40
     missing = [name for name in stored.files if name not in outputs]
     assert not missing
-    differing = [name for name in stored.files if not np.array_equal(stored[name], outputs[name], equal_nan=True)]
+    if processor() == REFERENCE_PROCESSOR:
+        differing = [name for name in stored.files if not np.array_equal(stored[name], outputs[name], equal_nan=True)]
+    else:
+        differing = [
+            name
+            for name in stored.files
+            if not np.array_equal(np.isnan(stored[name]), np.isnan(outputs[name]))
+            or not np.allclose(stored[name], outputs[name], rtol=0.0, atol=OTHER_PROCESSOR_TOLERANCE * max(float(np.nanmax(np.abs(stored[name]), initial=0.0)), 1e-300), equal_nan=True)
+        ]
     assert not differing, differing
 
 
