@@ -36,7 +36,7 @@ REPOSITORY = HERE.parent
 sys.path.insert(0, str(REPOSITORY))
 
 import tlp_ti  # noqa: E402
-from run_benchmarks import cpu_name  # noqa: E402  (this folder is on the path of its scripts)
+from tlp_ti.engine.runtime import processor_name  # noqa: E402
 from tlp_ti.reliability import long_term as lt  # noqa: E402
 from tlp_ti.reliability import record_bootstrap, site  # noqa: E402
 
@@ -94,7 +94,7 @@ def main(argv=None) -> int:
     added_study = (with_time + per_depth - base_time) / (base_time + rest_time)
     lines = [
         BEGIN,
-        f"Measured {datetime.date.today().isoformat()} on {cpu_name()}, {os.cpu_count()} cores, Python {platform.python_version()}, Taichi 1.7.4 (CPU, f64). "
+        f"Measured {datetime.date.today().isoformat()} on {processor_name()}, {os.cpu_count()} cores, Python {platform.python_version()}, Taichi 1.7.4 (CPU, f64). "
         f"Command: `python benchmarks/bench_record_bootstrap.py --length {args.length:g} --refits {args.refits} --repeats {args.repeats} --depths {args.depths}`.",
         "",
         "## Record bootstrap (`benchmarks/bench_record_bootstrap.py`)",

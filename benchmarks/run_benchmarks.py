@@ -17,7 +17,6 @@ import argparse
 import datetime
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -49,13 +48,10 @@ def measure(engine: str, args, environment) -> dict:
 
 
 def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+    sys.path.insert(0, str(HERE.parent))
+    from tlp_ti.engine.runtime import processor_name
+
+    return processor_name()
 
 
 def measure_ensemble(engine: str, cases: int, duration: float) -> dict:

@@ -108,6 +108,7 @@ def main(argv=None):
     folder.mkdir(parents=True, exist_ok=True)
     analyses, rows, summaries, refitted = {}, [], [], []
     for label, path, states, joint, alternative in sites:
+        print(f"{label}: {refits} refits of the {joint.kind} model to block-bootstrap resamples of the record ...", flush=True)
         started = time.perf_counter()
         models = record_bootstrap.bootstrap_joint_models(joint, refits, args.block, seed=args.seed)
         refitted.append((models, time.perf_counter() - started))
@@ -125,6 +126,7 @@ def main(argv=None):
         site_contours(site_ds, folder / f"fig_site_{label}.png", points=design)
         for length in lengths:
             name = f"{label}, {length:g} m"
+            print(f"{name}: long-term analysis with and without the steepness limit, contour method ...", flush=True)
             base = tlp_ti.paper_case(**{"tether.length": length, "sea.water_depth": length + 35.0, "solver.node_spacing": 10.0, "sea.seed": args.seed})
             common = {"seeds": size["seeds"], "pilot_seeds": size["pilot_seeds"], "window": size["window"], "spinup": size["spinup"], "return_periods": [1.0, RETURN_PERIOD], "n_bootstrap": size["bootstrap"], "sea_seed": args.seed}
             started = time.perf_counter()

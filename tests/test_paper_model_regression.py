@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import tlp_ti
+from tlp_ti.engine.runtime import processor_name
 
 DATA = Path(__file__).parent / "data" / "paper_model_outputs.npz"
 
@@ -47,22 +48,12 @@ REFERENCE_PROCESSOR = "Intel(R) Xeon(R) Processor"
 OTHER_PROCESSOR_TOLERANCE = 1e-12
 
 
-def processor() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return ""
-
-
 def test_every_stored_variable_is_reproduced_bit_for_bit(outputs):
     stored = np.load(DATA)
     assert len(stored.files) >= 40
     missing = [name for name in stored.files if name not in outputs]
     assert not missing
-    if processor() == REFERENCE_PROCESSOR:
+    if processor_name() == REFERENCE_PROCESSOR:
         differing = [name for name in stored.files if not np.array_equal(stored[name], outputs[name], equal_nan=True)]
     else:
         differing = [

@@ -105,7 +105,7 @@ def test_a_site_campaign_runs_and_reports(folder, capsys):
 def test_a_site_campaign_with_the_record_bootstrap_reports_three_intervals(folder):
     text = CAMPAIGN.replace("length = [300.0, 400.0]", "length = 300.0") + "record_bootstrap = 20\nbootstrap_block = \"year\"\n"
     campaign = load_campaign(write(folder, text))
-    assert len(campaign.site.refits) == 20
+    assert len(campaign.site.refit_parameters) == 20
     out = folder / "out"
     assert main(["run", str(write(folder, text)), "-o", str(out), "--chunk-size", "40", "--no-progress"]) == 0
     results = tlp_ti.open_results(out / "results.nc")
@@ -114,7 +114,7 @@ def test_a_site_campaign_with_the_record_bootstrap_reports_three_intervals(folde
     from tlp_ti.campaigns.report import _record_refits
 
     again = _record_refits(results, out)
-    assert [m.fitted for m in again] == [m.fitted for m in campaign.site.refits]
+    assert [m.fitted for m in again] == campaign.site.refit_parameters
     # The bins rebuilt from the cases keep their grid, so the refits re-weight them as planned.
     bins = lt.bins_from_results(results.isel(case=np.flatnonzero(results.site_method.values == "long-term")))
     cover = record_bootstrap.grid_cover(again, 100.0)

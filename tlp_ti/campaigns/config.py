@@ -236,7 +236,9 @@ class SiteSection:
     joint: object = None  # reliability.site.JointModel, None for a scatter table
     digest: str = ""
     settings: dict = field(default_factory=dict)
-    refits: list = field(default_factory=list)  # joint models of the record bootstrap
+    # The fitted parameters of the record bootstrap's refits, which planned the grid (the models
+    # themselves stay out of the campaign, which is sent to every worker; the report refits).
+    refit_parameters: list = field(default_factory=list)
 
     def sea_values(self, state: int) -> dict:
         from ..reliability.long_term import GRID_STEPS_PER_PEAK_PERIOD
@@ -318,7 +320,7 @@ def _parse_site(file: str, body, flat: dict, seed: int = 0) -> SiteSection:
         raise CampaignError(file, key, f"must be {error.requirement}, got {error.value!r}") from None
     digest = hashlib.sha256(source.read_bytes()).hexdigest()
     settings = {k: body[k] for k in SITE_KEYS if k in body}
-    return SiteSection(states, seeds, record, joint, digest, settings | {"return_periods": [float(p) for p in periods]}, refits)
+    return SiteSection(states, seeds, record, joint, digest, settings | {"return_periods": [float(p) for p in periods]}, [m.fitted for m in refits])
 
 
 def _draw(rng, table):

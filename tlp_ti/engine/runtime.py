@@ -16,6 +16,21 @@ PRECISIONS = ("float64", "float32")
 _settings: dict | None = None
 
 
+def processor_name() -> str:
+    """The host processor's model name, which Taichi's LLVM back end compiles the kernels for
+    (its instructions decide the last bits of every result and the speed)."""
+    import platform
+    from pathlib import Path
+
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def init(arch: str = "cpu", precision: str = "float64", debug: bool = False, threads: int | None = None) -> dict:
     """Start Taichi for this process. Call once, before the first simulation; calling again
     with the same settings does nothing, with other settings restarts Taichi.

@@ -75,9 +75,8 @@ class SeaStateBins:
 
     def __post_init__(self):
         n = self.probability.size
-        for name in ("moved_probability",):
-            if getattr(self, name) is None:
-                setattr(self, name, np.zeros(n))
+        if self.moved_probability is None:
+            self.moved_probability = np.zeros(n)
         for name in ("beyond_steepness_limit", "beyond_record_height", "outside_record_hull"):
             if getattr(self, name) is None:
                 setattr(self, name, np.zeros(n, dtype=bool))
@@ -255,11 +254,10 @@ def _bins_on_grid(joint, grid: BinGrid, h_index, t_index, probability, moved, le
 
     height_edges, period_edges = grid.height_edges, grid.period_edges
     hs = 0.5 * (height_edges[h_index] + height_edges[h_index + 1])
-    tz = 0.5 * (period_edges[t_index] + period_edges[t_index + 1])
+    centre_tz = 0.5 * (period_edges[t_index] + period_edges[t_index + 1])
     reference = grid.limit if grid.limit is not None else DNV_LIMIT
-    beyond = reference.exceeded(hs, tz, grid.gamma)
-    if grid.limit is not None:
-        tz = np.where(beyond, grid.limit.limiting_zero_crossing_period(hs, grid.gamma), tz)
+    beyond = reference.exceeded(hs, centre_tz, grid.gamma)
+    tz = np.where(beyond, grid.limit.limiting_zero_crossing_period(hs, grid.gamma), centre_tz) if grid.limit is not None else centre_tz
     extent = record_extent(getattr(joint, "record", None))
     attrs = {
         "steepness_limit": grid.limit.name if grid.limit is not None else "none",
@@ -278,7 +276,7 @@ def _bins_on_grid(joint, grid: BinGrid, h_index, t_index, probability, moved, le
         moved_probability=moved,
         beyond_steepness_limit=beyond,
         beyond_record_height=extent.beyond_height(hs),
-        outside_record_hull=extent.outside_hull(hs, 0.5 * (period_edges[t_index] + period_edges[t_index + 1])),
+        outside_record_hull=extent.outside_hull(hs, centre_tz),
         attrs=attrs | {"gamma": grid.gamma if grid.gamma is not None else "DNV default"},
         grid=grid,
         cell=h_index * (period_edges.size - 1) + t_index,
@@ -410,6 +408,24 @@ def _gumbel_fit(x: np.ndarray, iterations: int):
     return location, scale
 
 
+def bootstrap_fits(maxima: np.ndarray, location: np.ndarray, scale: np.ndarray, n_bootstrap: int, streams) -> tuple[np.ndarray, np.ndarray]:
+    """Gumbel fits of ``n_bootstrap`` resamples of each population's maxima (``maxima`` (population,
+    seed), NaN-padded): population i resamples its own seeds with replacement from
+    ``default_rng(streams[i])``, whatever the other populations hold. Returns (resample,
+    population) locations and scales."""
+    resampled = np.full((n_bootstrap,) + maxima.shape, np.nan)
+    for i, stream in enumerate(streams):
+        valid = maxima[i][np.isfinite(maxima[i])]
+        if valid.size:
+            picks = np.random.default_rng(stream).integers(0, valid.size, size=(n_bootstrap, valid.size))
+            resampled[:, i, : valid.size] = valid[picks]
+    boot_location, boot_scale = gumbel_fit(resampled)
+    # A resample of a few seeds may repeat one value, which has no Gumbel fit; such a resample
+    # keeps the population's own fit rather than the "exceeds everything" bound.
+    degenerate = ~np.isfinite(boot_location)
+    return np.where(degenerate, location, boot_location), np.where(degenerate, scale, boot_scale)
+
+
 def state_location(location, scale, power):
     """Location of the Gumbel law of the maximum over ``power`` independent windows."""
     return np.asarray(location) + np.asarray(scale) * np.log(power)
@@ -536,21 +552,7 @@ def long_term_analysis(
                 share = probability * survival(value, location[m], scale[m], power)
                 contribution[m, r] = share / share.sum()
         if n_bootstrap:
-            # Each bin resamples its own seeds from its own stream, whatever the other bins hold.
-            resampled = np.empty((n_bootstrap,) + maxima.shape)
-            for b in range(n):
-                rng = np.random.default_rng([seed, b])
-                valid = maxima[b][np.isfinite(maxima[b])]
-                if valid.size:
-                    picks = rng.integers(0, valid.size, size=(n_bootstrap, valid.size))
-                    resampled[:, b, : valid.size] = valid[picks]
-                resampled[:, b, valid.size :] = np.nan
-            boot_location, boot_scale = gumbel_fit(resampled)
-            # A resample of a few seeds may repeat one value, which has no Gumbel fit; such a
-            # resample keeps the bin's own fit rather than the "exceeds everything" bound.
-            degenerate = ~np.isfinite(boot_location)
-            boot_location = np.where(degenerate, location[m], boot_location)
-            boot_scale = np.where(degenerate, scale[m], boot_scale)
+            boot_location, boot_scale = bootstrap_fits(maxima, location[m], scale[m], n_bootstrap, [[seed, b] for b in range(n)])
             bootstrap_location[m], bootstrap_scale[m] = boot_location, boot_scale
             for r, target in enumerate(targets):
                 draws = np.array([n_year_value(probability, boot_location[k], boot_scale[k], target, power) for k in range(n_bootstrap)])
@@ -718,16 +720,7 @@ def contour_analysis(results: xr.Dataset, state_duration, fractile: float = 0.9,
             maxima = by_realization(load.sel(model=model, drop=True).isel(case=np.flatnonzero(cases)), index, points).values
             location[m, r], scale[m, r] = gumbel_fit(maxima)
             if n_bootstrap:
-                resampled = np.full((n_bootstrap,) + maxima.shape, np.nan)
-                for k in range(points):
-                    valid = maxima[k][np.isfinite(maxima[k])]
-                    if valid.size:
-                        rng = np.random.default_rng([seed, r, k])
-                        resampled[:, k, : valid.size] = valid[rng.integers(0, valid.size, size=(n_bootstrap, valid.size))]
-                boot_location, boot_scale = gumbel_fit(resampled)
-                degenerate = ~np.isfinite(boot_location)
-                boot_location = np.where(degenerate, location[m, r], boot_location)
-                boot_scale = np.where(degenerate, scale[m, r], boot_scale)
+                boot_location, boot_scale = bootstrap_fits(maxima, location[m, r], scale[m, r], n_bootstrap, [[seed, r, k] for k in range(points)])
                 boot_fractile = state_location(boot_location, boot_scale, power) - boot_scale * np.log(-np.log(fractile))
                 boot_design = np.nanmax(np.where(np.isfinite(boot_fractile), boot_fractile, -np.inf), axis=1)
                 boot_design = boot_design[np.isfinite(boot_design)]
@@ -1049,6 +1042,7 @@ def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.nda
     row = simulated & (bins.significant_height == lowest)
     power = float(analysis.attrs["window_to_state_power"])
     target = float(np.atleast_1d(analysis["n_year_load"].attrs["exceedance_probability_per_state"])[-1])
+
     def one(weights, location, scale, value=None):
         weights = np.asarray(weights, dtype=float)
         if value is None:
@@ -1079,12 +1073,15 @@ def lower_rows_bound(analysis: xr.Dataset, bins: SeaStateBins, simulated: np.nda
 CENTRAL_REFITS = 0.95
 
 
+def n_year_heights(models, alpha: float) -> np.ndarray:
+    """Each joint model's Hs exceeded with probability ``alpha`` per sea state."""
+    return np.array([float(model.height_quantile(1.0 - alpha)[0]) for model in models])
+
+
 def _central_refits(models, outside, target) -> np.ndarray:
     """Indices of the refits whose N-year Hs lies in the central ``CENTRAL_REFITS`` of all
     refits', among those the grid reaches."""
-    models = list(models)
-    alpha = float(target)
-    heights = np.array([float(model.height_quantile(1.0 - alpha)[0]) for model in models])
+    heights = n_year_heights(models, target)
     low, high = np.quantile(heights, [(1 - CENTRAL_REFITS) / 2, (1 + CENTRAL_REFITS) / 2])
     return np.flatnonzero((heights >= low) & (heights <= high) & (np.asarray(outside) < target))
 
@@ -1238,11 +1235,9 @@ def run_contour(
     :func:`contour_analysis`, with the design value's interval over the seeds)."""
     from ..dataset import concatenate_cases
     from .site import contour, design_points
-    from .steepness import parse_steepness_limit, truncate_contour
+    from .steepness import DNV_LIMIT, parse_steepness_limit, truncate_contour
 
     limit = parse_steepness_limit(steepness_limit, "steepness_limit")
-    from .steepness import DNV_LIMIT
-
     parts, truncated_share = [], []
     for index, period in enumerate(np.atleast_1d(np.asarray(return_periods, dtype=float))):
         fitted = contour(joint, period, method)
@@ -1452,9 +1447,9 @@ def bins_from_results(results: xr.Dataset) -> SeaStateBins:
             values[unique] = results[name].values[long_term_cases][first]
         flags[attribute] = values if attribute == "moved_probability" else values.astype(bool)
     attrs = {key: results.attrs[key] for key in ("steepness_limit", "steepness_limit_description", "steepness_handling", "record_largest_significant_height") if key in results.attrs}
-    grid, cell = None, None
-    if "bin_cell" in results.coords and _grid_from_attributes(results.attrs) is not None:
-        grid = _grid_from_attributes(results.attrs)
+    grid = _grid_from_attributes(results.attrs) if "bin_cell" in results.coords else None
+    cell = None
+    if grid is not None:
         cell = np.full(size, -1, dtype=np.int64)
         cell[unique] = results["bin_cell"].values[long_term_cases][first]
     return SeaStateBins(

@@ -193,7 +193,10 @@ def refit(record: SeaStates, indices: np.ndarray, kind: str, delta: float | None
         delta = height_delta(states.significant_height, delta)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return fit_joint_model(states, kind, height_delta=delta, start=start)
+        model = fit_joint_model(states, kind, height_delta=delta, start=start)
+    # A refit keeps no copy of its resample (2 MB each for a ten-year record); nothing reads it.
+    model.record = None
+    return model
 
 
 def usable_cores() -> int:
@@ -258,14 +261,14 @@ def grid_cover(models, return_period: float = 100.0, share: float = 0.97) -> lis
     where they alone decide: their probability beyond the grid counts as exceeding every load
     (``long_term_analysis``'s ``record_left_out``), which puts them above the interval's end."""
     from ..errors import check_number
+    from .long_term import n_year_heights
     from .site import exceedance_probability
 
     share = check_number("share", share, gt=0, le=1)
     models = list(models)
     if not models:
         return []
-    alpha = exceedance_probability(return_period, models[0].state_duration)
-    heights = np.array([float(model.height_quantile(1.0 - alpha)[0]) for model in models])
+    heights = n_year_heights(models, exceedance_probability(return_period, models[0].state_duration))
     bound = np.quantile(heights, share)
     return [model for model, height in zip(models, heights) if height <= bound]
 
