@@ -2,6 +2,7 @@
 each preset holds its published numbers, its surge period and its curved/straight comparison, and
 bad platform files are refused by name (exit 2), never with a traceback."""
 
+import hashlib
 import math
 import re
 from pathlib import Path
@@ -341,3 +342,30 @@ def test_the_paper_study_runs_for_each_preset_at_reduced_size(tmp_path, preset, 
     assert low < ratio < high
     coupled = tlp_ti.open_results(out / "paper_1985.nc")
     assert str(coupled.platform_preset.values[0]) == preset and float(coupled.sea_water_depth[0]) == preset_definition(preset).water_depth
+
+
+def test_a_resumed_campaign_whose_platform_file_changed_is_refused(tmp_path):
+    from tlp_ti.campaigns.config import load_campaign
+
+    (tmp_path / "mine.toml").write_text(ISSC)
+    campaign = tmp_path / "c.toml"
+    campaign.write_text('[campaign]\nduration = 2.0\n[platform]\nfile = "mine.toml"\n[solver]\nnode_spacing = 50.0\n')
+    plain = tmp_path / "plain.toml"
+    plain.write_text("[campaign]\nduration = 2.0\n")
+    # a campaign naming no platform file keeps the identity it always had: its text's digest
+    assert load_campaign(plain).identity == hashlib.sha256(plain.read_text().encode()).hexdigest()
+    before = load_campaign(campaign)
+    assert before.references.count("platform.file mine.toml sha256 ") == 1
+    out = tmp_path / "out"
+    code, _, err = run_cli(["run", str(campaign), "-o", str(out), "--no-progress", "--chunk-size", "1"])
+    assert code == 0, err
+    code, _, err = run_cli(["run", str(campaign), "-o", str(out), "--no-progress", "--chunk-size", "1"])
+    assert code == 0, err  # unchanged: resumes
+    # the same platform with a comment added is another file, so another run
+    (tmp_path / "mine.toml").write_text(ISSC + "\n# edited\n")
+    assert load_campaign(campaign).identity != before.identity
+    code, _, err = run_cli(["run", str(campaign), "-o", str(out), "--no-progress", "--chunk-size", "1"])
+    assert code == 2 and f"{campaign}: platform.file: mine.toml has changed since it started" in err and "--fresh" in err
+    assert "Traceback" not in err
+    code, _, err = run_cli(["run", str(campaign), "-o", str(out), "--no-progress", "--chunk-size", "1", "--fresh"])
+    assert code == 0, err

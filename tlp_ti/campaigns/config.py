@@ -132,6 +132,9 @@ class Campaign:
     fatigue: dict | None = None  # the [fatigue] section, validated; None: no cycle counting
     # solver.precision: the kernels' float type for every chunk and worker of the run
     precision: str = "float64"
+    # The platform files and drift tables the cases read, with the digests of what was read
+    # (load_campaign fills it): "key value sha256 ..." lines, part of the identity.
+    references: str = ""
     # index -> (Case, seed), filled by case(): load_campaign builds every case once to validate
     # them, and the pre-flight check and the serial chunks reuse those. Not pickled (a Dask
     # worker builds the cases of its own chunks).
@@ -204,10 +207,18 @@ class Campaign:
 
     @property
     def identity(self) -> str:
-        """A digest of what the results depend on: the file's content, the site's data and the
-        run settings."""
+        """A digest of what the results depend on: the file's content, the site's data, the
+        platform files and drift tables it names, and the run settings."""
         site = self.site.digest if self.site else ""
-        return hashlib.sha256((self.text + site).encode()).hexdigest()
+        return hashlib.sha256((self.text + site + self.references).encode()).hexdigest()
+
+    def named_values(self, key: str) -> list:
+        """The distinct values ``key`` takes over the campaign (fixed and swept), in order."""
+        values = [self.fixed[key]] if key in self.fixed else []
+        for keys, choices in self.axes:
+            if key in keys:
+                values.extend(choice[keys.index(key)] for choice in choices)
+        return list(dict.fromkeys(v for v in values if isinstance(v, str)))
 
     def case_values(self, index: int) -> tuple[dict, int]:
         """Dotted values and the sampling seed of case ``index`` (without building the Case)."""
@@ -692,7 +703,29 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
     except MemoryError:
         campaign._built.clear()
         raise CampaignError(file, campaign.largest_factor(), f"gives {campaign.count_text()}, more than this machine's memory holds built") from None
+    campaign.references = _references(campaign)
     return campaign
+
+
+def _references(campaign: Campaign) -> str:
+    """One line per platform file or drift table the campaign names, with the sha256 of its
+    bytes, and for a platform file that of the drift table it reads: a resumed run whose
+    platform changed on disk is refused like one whose campaign file changed. Empty where the
+    campaign names none (its identity is then its text's, as it always was)."""
+    from ..physics.platform import load_platform
+
+    folder = Path(campaign.file).parent
+    lines = []
+    for key in ("platform.file", "platform.drift_file"):
+        for value in campaign.named_values(key):
+            path = folder / Path(value).expanduser()
+            lines.append(f"\n{key} {value} sha256 {file_digest(path)[1]}")
+            if key == "platform.file":
+                table = load_platform(path).platform.drift_table
+                if table is not None:
+                    content = repr((table.omega, table.coefficient)).encode()
+                    lines.append(f" drift table sha256 {hashlib.sha256(content).hexdigest()}")
+    return "".join(lines)
 
 
 def _check_case_count(campaign: Campaign):

@@ -496,6 +496,16 @@ def _prepare_folder(folder: Path, campaign: Campaign, chunk_size: int, fresh: bo
     manifest = read_manifest(folder)
     if manifest is not None:
         if manifest["identity"] != campaign.identity:
+            started = manifest.get("references")
+            if isinstance(started, str) and started != campaign.references:
+                changed = sorted(set(campaign.references.split("\n")) - set(started.split("\n")) - {""})
+                key, _, value = (changed[0].split(" sha256 ")[0] if changed else "file ").partition(" ")
+                raise CampaignError(
+                    campaign.file,
+                    key,
+                    f"{value} has changed since it started {folder} (campaign {manifest['campaign']!r}): its results "
+                    "are of the platform as it was; rerun with --fresh to discard them and start over",
+                )
             raise CampaignError(
                 campaign.file,
                 "file",
@@ -514,6 +524,7 @@ def _prepare_folder(folder: Path, campaign: Campaign, chunk_size: int, fresh: bo
         "campaign": campaign.name,
         "file": str(campaign.file),
         "identity": campaign.identity,
+        "references": campaign.references,
         "cases": campaign.n_cases,
         "chunk_size": chunk_size,
         "chunks": [{"file": f"{CHUNKS}/chunk-{i:05d}.nc", "start": a, "stop": b, "done": False} for i, (a, b) in enumerate(ranges)],
