@@ -17,6 +17,10 @@ from tlp_ti.reliability import site
 
 WIND_RECORD = Path(__file__).resolve().parent / "data" / "site_wind_coastdat2_2014.csv.gz"
 REFITS = 40
+# A resample whose logistic fit of the Hs shape on V virocon stops at its evaluation limit (stream 6
+# of the bootstrap fixture's seed 1; so are 7 and 35 of its 40): the shape of its highest V
+# interval is 3.8, the record's 2.4.
+STOPPED_STREAM = [1, 6, 0]
 
 
 @pytest.fixture(scope="module")
@@ -98,14 +102,72 @@ def test_wind_refits_equal_the_plain_fit(record, joint, stream):
     assert fast.wind_quantile(p)[0] == pytest.approx(plain.wind_quantile(p)[0], rel=1e-9)
 
 
-def test_refits_say_their_block_rule_and_count_their_redraws(bootstrap):
+def _shape_error(model, intervals):
+    """The weighted least-squares error of ``model``'s logistic Hs shape against the shapes fitted
+    to the V intervals of ``intervals`` (a fitted model), as virocon weighs it."""
+    fitted = intervals.model.distributions[1]
+    speeds = fitted.conditioning_values
+    shapes = np.array([parameters["beta"] for parameters in fitted.parameters_per_interval])
+    return float(np.sum(((model.model.distributions[1].conditional_parameters["beta"](speeds) - shapes) / shapes) ** 2))
+
+
+def test_a_resample_virocon_stops_at_its_evaluation_limit_is_fitted(record, joint):
+    blocks, strata = rb.record_blocks(record, "season")
+    index = rb.resample(blocks, strata, np.random.default_rng(STOPPED_STREAM))
+    states = rb.resampled_states(record, index)
+    virocon = site._virocon()
+    descriptions, fits, _ = virocon.get_OMAE2020_V_Hs()
+    with pytest.raises(RuntimeError, match="_logistics4") as stopped, warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        virocon.GlobalHierarchicalModel(descriptions).fit(np.column_stack([states.wind_speed, states.significant_height]), fits)
+    assert "maximum number of function evaluations" in str(stopped.value.__cause__)
+    plain = site.fit_joint_model(states, "omae2020-wind")
+    fast = rb.refit(record, index, "omae2020-wind", None, joint)
+    # The error falls on along a valley where the logistic's midpoint d and height b run off
+    # together: from virocon's start and from the record's coefficients the fits stop at other
+    # (b, d), both past 50 m/s, with the same shape over the record's winds and beyond (to 1e-5)
+    # and the same N-year Hs, below the record's (leaving such resamples out raised the refits' Hs).
+    shapes = [model.model.distributions[1].conditional_parameters["beta"] for model in (plain, fast)]
+    speeds = np.linspace(1.0, 32.0, 32)
+    np.testing.assert_allclose(shapes[1](speeds), shapes[0](speeds), rtol=1e-4)
+    assert min(plain.fitted["hs_beta_d"], fast.fitted["hs_beta_d"]) > 50.0
+    assert _shape_error(fast, plain) < 0.5 * _shape_error(joint, plain)
+    p = 1.0 - site.exceedance_probability(50, record.state_duration)
+    assert fast.height_quantile(p)[0] == pytest.approx(plain.height_quantile(p)[0], rel=1e-4)
+    assert fast.height_quantile(p)[0] < 0.97 * joint.height_quantile(p)[0]
+
+
+def test_refits_say_their_block_rule_and_count_their_redraws(record, joint, bootstrap):
     refits, caught = bootstrap
     assert len(refits) == REFITS and all(m.kind == "omae2020-wind" for m in refits)
     assert (refits.block, refits.requested_block, refits.n_blocks, refits.n_strata, refits.blocks_per_stratum) == ("season", "month", 36, 4, 9)
     assert rb.ShortRecordWarning in caught
-    # Some resamples' logistic fit of the Hs shape runs past virocon's evaluation limit: they are
-    # drawn again, counted and warned of.
-    assert refits.redrawn > 0 and rb.RedrawnResamplesWarning in caught
+    # The resamples whose logistic fit of the Hs shape virocon stops at its evaluation limit are
+    # fitted where they were drawn: none is drawn again.
+    assert refits.redrawn == 0 and rb.RedrawnResamplesWarning not in caught
+    blocks, strata = rb.record_blocks(record, "season")
+    index = rb.resample(blocks, strata, np.random.default_rng(STOPPED_STREAM))
+    assert refits[STOPPED_STREAM[1]].fitted == rb.refit(record, index, "omae2020-wind", None, joint).fitted
+
+
+def test_a_resample_that_cannot_be_fitted_is_drawn_again_counted_and_warned_of(joint, monkeypatch):
+    refit, drawn = rb.refit, []
+
+    def failing_twice(record, indices, *args):
+        drawn.append(indices)
+        if len(drawn) <= 2:
+            raise site.SiteError("site record", record.source, "a record the omae2020-wind model can be fitted to (made to fail)")
+        return refit(record, indices, *args)
+
+    monkeypatch.setattr(rb, "refit", failing_twice)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        refits = rb.bootstrap_joint_models(joint, 20, seed=1, workers=1)
+    redrawn = [str(w.message) for w in caught if w.category is rb.RedrawnResamplesWarning]
+    assert len(redrawn) == 1 and redrawn[0].startswith("2 of the 22 resamples drawn (9.1%)") and "made to fail" in redrawn[0]
+    assert refits.redrawn == 2 and len(refits) == 20 and len(drawn) == 22
+    # resample 0 was drawn three times, each from a stream of its own
+    assert not np.array_equal(drawn[0], drawn[1]) and not np.array_equal(drawn[1], drawn[2])
 
 
 def test_same_seed_same_refits_whatever_the_workers(joint, bootstrap):
@@ -124,8 +186,8 @@ def test_the_refits_spread_the_50_year_wind_and_height(joint, bootstrap):
     speed = np.array([m.wind_quantile(p)[0] for m in refits])
     height = np.array([m.height_quantile(p)[0] for m in refits])
     own_speed, own_height = joint.wind_quantile(p)[0], joint.height_quantile(p)[0]
-    # One year of 36 ten-day blocks: measured over 200 refits, V50 27.8 m/s with a standard
-    # deviation of 1.6 m/s (6 %), Hs50 13.7 m with 2.1 m (15 %).
+    # One year of 36 ten-day blocks: measured over 200 refits (seed 0), V50 27.8 m/s with a
+    # standard deviation of 1.7 m/s (6 %), Hs50 a median of 13.3 m with 2.2 m (16 %).
     for values, own, low, high in ((speed, own_speed, 0.02, 0.15), (height, own_height, 0.05, 0.35)):
         spread = np.std(values, ddof=1) / own
         assert low < spread < high

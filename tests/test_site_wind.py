@@ -183,6 +183,33 @@ def test_the_wind_model_knows_its_variables(joint):
     assert site.fit_joint_model(site.read_sea_states(COASTDAT), "omae2020").variables == ("significant_height", "zero_crossing_period")
 
 
+# The record's fit, stored before a dependence fit stopped at virocon's evaluation limit was carried on.
+RECORD_FIT = {
+    "v_alpha": 11.10792584644149, "v_beta": 2.7719422668372893, "v_delta": 0.7619140624999998,
+    "hs_alpha_a": 0.4980052950167149, "hs_alpha_b": 0.0051068727279842355, "hs_alpha_c": 2.2773544389051446,
+    "hs_beta_a": 1.0154246823382798, "hs_beta_b": 1.2983896771514247, "hs_beta_c": -0.45646045506810257, "hs_beta_d": 9.520676911387131,
+    "tz_mu_a": 1.3096271243496014, "tz_mu_b": 8.055524617167896, "tz_mu_c": 1.0,
+    "tz_sigma_a": 1.463527791629929e-14, "tz_sigma_b": 0.23096577500568433, "tz_sigma_c": 0.5343068334942374,
+}
+
+
+def test_the_records_fit_is_virocons_own(joint, record):
+    """virocon finishes every dependence fit of the record within its evaluation limit, so the fit
+    is virocon's to the bit, and as it was before a fit stopped at the limit was carried on."""
+    virocon = site._virocon()
+    descriptions, fits = site._wind_wave_descriptions(virocon)
+    plain = virocon.GlobalHierarchicalModel(descriptions)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        plain.fit(np.column_stack([record.wind_speed, record.significant_height, record.zero_crossing_period]), fits)
+    for index in (1, 2):
+        for name, dependence in plain.distributions[index].conditional_parameters.items():
+            assert joint.model.distributions[index].conditional_parameters[name].parameters == dependence.parameters
+    assert set(joint.fitted) == set(RECORD_FIT)
+    for name, value in RECORD_FIT.items():
+        assert joint.fitted[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
+
+
 def test_the_marginal_of_v_follows_the_record(joint, record):
     for level in (0.5, 0.9, 0.99):
         assert joint.wind_quantile(level)[0] == pytest.approx(np.quantile(record.wind_speed, level), rel=0.03)

@@ -47,7 +47,11 @@ scalar search from the record's own delta, with the sample's constant terms comp
 the search's tolerance, in a fraction of the time. Every refit's least-squares fits of the
 dependence functions start from the record's own fit (``start``), which converge to the same
 minimum in fewer steps; the wind model's refits take that path alone (its exponentiated Weibull
-law of V finds its delta by virocon's own search).
+law of V finds its delta by virocon's own search). A dependence function's fit that virocon stops
+at scipy's evaluation limit is carried on along the same path to the tolerance the others stop at
+(:data:`site.DEPENDENCE_EVALUATION_FACTOR`): of the wind model's logistic dependence of the Hs
+shape on V, about 5.5 % of a one-year record's resamples, those whose shape rises most steeply
+with V (and whose N-year Hs is low), which would otherwise be drawn again and left out.
 """
 
 from __future__ import annotations
@@ -339,13 +343,13 @@ def bootstrap_joint_models(joint, refits: int = 200, block="month", seed: int = 
     ``workers`` (threads; default: the usable cores -- the refits' array arithmetic runs outside
     the interpreter lock). A resample the model cannot be fitted to is drawn again from the next
     stream of its own, and counted (``redrawn``; past REDRAWN_WARNING_SHARE of the draws, a
-    :class:`RedrawnResamplesWarning`): for the 2-D models a rare degenerate draw, for the wind
-    model of a one-year record some 5-10 % of the draws, where virocon's least-squares fit of the
-    logistic dependence of the Hs shape on V runs past its evaluation limit (a resample whose
-    highest V interval pulls the shape up steeply: such resamples have a lower N-year Hs, so
-    leaving them out biases the refits' Hs up). ``progress``: True, a tqdm bar of the refits with
-    the time left; a function, called with the fraction of the refits done; False or None,
-    nothing."""
+    :class:`RedrawnResamplesWarning`). That is for a rare degenerate draw: leaving resamples out
+    biases the refits towards those the fit suits. The wind model's resamples whose logistic fit
+    of the Hs shape on V passes virocon's evaluation limit (some 5.5 % of a one-year record's,
+    with a lower N-year Hs than the rest) are fitted on (:func:`site.fit_joint_model`), not
+    drawn again.
+    ``progress``: True, a tqdm bar of the refits with the time left; a function, called with the
+    fraction of the refits done; False or None, nothing."""
     from ..simulation import Progress, check_progress
 
     refits = check_integer("site.record_bootstrap", refits, ge=20, le=LARGEST_BOOTSTRAP)

@@ -62,6 +62,7 @@ from __future__ import annotations
 import bz2
 import contextlib
 import copy
+import functools
 import gzip
 import io
 import lzma
@@ -908,7 +909,12 @@ def fit_joint_model(states: SeaStates, model: str = "omae2020", height_delta: fl
     wind (:func:`read_sea_states`): V the exponentiated Weibull of virocon's OMAE2020 V-Hs model,
     Hs given V its exponentiated Weibull (delta = 5) with alpha and beta as its dependence
     functions of V (2 m/s wide intervals), Tz given Hs the OMAE2020 Hs-Tz model's log-normal
-    (0.5 m wide intervals of Hs)."""
+    (0.5 m wide intervals of Hs).
+
+    A least-squares fit of a dependence function that virocon stops at scipy's evaluation limit
+    is fitted again from the same start with DEPENDENCE_EVALUATION_FACTOR times the limit (the
+    wind model's logistic Hs shape on V needs it for about 5.5 % of a one-year record's
+    resamples); every fit that virocon finishes is its own."""
     check_choice("model", model, JOINT_MODELS + WIND_JOINT_MODELS)
     virocon = _virocon()
     variables = HS_TZ_VARIABLES
@@ -937,6 +943,9 @@ def fit_joint_model(states: SeaStates, model: str = "omae2020", height_delta: fl
             fitted_dependences = start.model.distributions[index].conditional_parameters
             for name, dependence in description["parameters"].items():
                 dependence.parameters = dict(fitted_dependences[name].parameters)
+    for description in descriptions:
+        for dependence in description.get("parameters", {}).values():
+            _refit_past_evaluation_limit(dependence)
     joint = virocon.GlobalHierarchicalModel(descriptions)
     columns = {"wind_speed": states.wind_speed, "significant_height": states.significant_height, "zero_crossing_period": states.zero_crossing_period}
     data = np.column_stack([columns[name] for name in variables])
@@ -962,6 +971,59 @@ def fit_joint_model(states: SeaStates, model: str = "omae2020", height_delta: fl
                 for part, coefficient in value.parameters.items():
                     fitted[f"{prefix}_{name}_{part}"] = float(coefficient)
     return JointModel(joint, model, states.state_duration, states.n_states, states.source, fitted, states, variables)
+
+
+# virocon fits each dependence function by scipy's curve_fit within its default evaluation limit
+# (100 evaluations per coefficient with bounds, 200 per coefficient and one without). The wind
+# model's logistic dependence of the Hs shape on V, a + b / (1 + exp(c (V - d))), has no
+# least-squares minimum of finite coefficients for a record whose highest V intervals pull the
+# shape up steeply: the error keeps falling as the midpoint d and the height b run off together
+# (over the data the logistic's foot turns into an exponential), and the optimiser follows that
+# valley until its tolerance on the error stops it. Of the one-year North Sea record's seasonal
+# resamples, 94 % stop within the limit (d up to 80 m/s among them) and the rest past it, at
+# 650-1300 evaluations; those are the resamples whose shape rises most, whose N-year Hs is low.
+# A fit stopped by the limit is fitted again from the same start with this many times the limit:
+# the same optimiser on the same path, carried on to the tolerance the other fits stop at.
+DEPENDENCE_EVALUATION_FACTOR = 20
+
+
+def _refit_past_evaluation_limit(dependence) -> None:
+    """``dependence`` (a virocon DependenceFunction) fitted as virocon fits it, but fitted again
+    with DEPENDENCE_EVALUATION_FACTOR times the evaluation limit where virocon's fit stops at
+    the limit."""
+    if dependence.constraints is None and not isinstance(getattr(dependence, "_fit", None), functools.partial):
+        dependence._fit = functools.partial(_fit_dependence, dependence, dependence._fit)
+
+
+def _fit_dependence(dependence, plain, x, y) -> None:
+    try:
+        plain(x, y)
+        return
+    except RuntimeError as error:
+        reason = str(error.__cause__ or error)
+        if "function evaluations" not in reason and "maxfev" not in reason:
+            raise
+    from scipy.optimize import curve_fit
+
+    # As virocon's own fit (virocon._fitting.fit_function): the weights as curve_fit's sigma, the
+    # bounds with None as unbounded, the coefficients it holds as the start.
+    start = tuple(dependence.parameters.values())
+    weights = None if dependence.weights is None else dependence.weights(x, y)
+    options = {}
+    if dependence.bounds is None:
+        limit = 200 * (len(start) + 1)
+    else:
+        low = [-np.inf if lower is None else lower for lower, _ in dependence.bounds]
+        high = [np.inf if upper is None else upper for _, upper in dependence.bounds]
+        options["bounds"] = (low, high)
+        limit = 100 * len(start)
+    try:
+        fitted, _ = curve_fit(dependence, x, y, start, sigma=weights, maxfev=DEPENDENCE_EVALUATION_FACTOR * limit, **options)
+    except RuntimeError as error:
+        raise RuntimeError(f"Failed to fit dependence function {dependence} within {DEPENDENCE_EVALUATION_FACTOR * limit} evaluations") from error
+    dependence.parameters = dict(zip(dependence.parameters, fitted))
+    for dependent in dependence.dependents:
+        dependent.callback(dependence)
 
 
 def _wind_wave_descriptions(virocon):
