@@ -163,6 +163,65 @@ def test_the_wind_bins_summed_over_v_are_the_marginal_model_of_hs_and_tz(wind_mo
     np.testing.assert_allclose(three["moved"].sum(axis=0), two["moved"], atol=2e-5)
 
 
+def _separate_cell_probabilities(joint, grid):
+    """cell_probabilities as it was while the 2-D and the 3-D paths each applied the steepness
+    limit to Tz given Hs themselves: the reference the shared helper must equal to the bit."""
+    slice_height, slice_edges = grid.slices()
+    edges = grid.period_edges
+    heights = np.repeat(slice_height.ravel(), edges.size)
+    periods = np.tile(edges, slice_height.size)
+    conditional = joint.period_cdf(periods, heights).reshape(*slice_height.shape, edges.size)
+    if grid.limit is not None:
+        limiting = grid.limit.limiting_zero_crossing_period(slice_height.ravel(), grid.gamma).reshape(slice_height.shape)
+        below = joint.period_cdf(limiting.ravel(), slice_height.ravel()).reshape(slice_height.shape)
+        conditional = np.maximum(conditional, below[..., None])
+        cell = np.clip(np.searchsorted(edges, limiting, side="right") - 1, 0, edges.size - 1)
+    cut = 0.0
+    if grid.wind_edges is None:
+        slice_cdf = joint.height_cdf(slice_edges.ravel()).reshape(slice_edges.shape)
+        slice_probability = np.diff(slice_cdf, axis=1)
+        moved = np.zeros((slice_height.shape[0], edges.size - 1))
+        if grid.limit is not None and grid.handling == "move":
+            inside = cell < edges.size - 1
+            weight = slice_probability * below * inside
+            np.add.at(moved, (np.repeat(np.arange(slice_height.shape[0]), grid.sub_steps)[inside.ravel()], cell.ravel()[inside.ravel()]), weight.ravel()[inside.ravel()])
+        elif grid.limit is not None:
+            cut = float((slice_probability * below).sum())
+        probability = (slice_probability[:, :, None] * np.diff(conditional, axis=2)).sum(axis=1) + moved
+        return probability, moved, cut
+    wind_middle, wind_slice_edges = grid.wind_slices()
+    n_wind, n_height = wind_middle.shape[0], slice_height.shape[0]
+    wind_cdf = joint.wind_cdf(wind_slice_edges.ravel()).reshape(wind_slice_edges.shape)
+    wind_probability = np.diff(wind_cdf, axis=1).ravel()
+    speeds = wind_middle.ravel()
+    given = joint.height_given_wind_cdf(slice_edges.ravel()[None, :], speeds[:, None]).reshape(speeds.size, *slice_edges.shape)
+    slice_probability = (wind_probability[:, None, None] * np.diff(given, axis=2)).reshape(n_wind, grid.sub_steps, n_height, grid.sub_steps).sum(axis=1)
+    moved = np.zeros((n_wind, n_height, edges.size - 1))
+    if grid.limit is not None and grid.handling == "move":
+        inside = (cell < edges.size - 1).ravel()
+        rows = np.repeat(np.arange(n_height), grid.sub_steps)[inside]
+        for v in range(n_wind):
+            np.add.at(moved[v], (rows, cell.ravel()[inside]), (slice_probability[v] * below).ravel()[inside])
+    elif grid.limit is not None:
+        cut = float((slice_probability * below[None]).sum())
+    probability = np.einsum("vhs,hst->vht", slice_probability, np.diff(conditional, axis=2)) + moved
+    return probability, moved, cut
+
+
+@pytest.mark.parametrize("limit", ["dnv", "none", 0.05])
+@pytest.mark.parametrize("handling", ["move", "cut"])
+def test_one_steepness_handling_serves_the_2d_and_3d_cells_as_before(wind_model, wave_model, limit, handling):
+    options = {"return_period": 50, "height_step": 1.0, "period_step": 1.0, "steepness_limit": limit, "steepness_handling": handling}
+    wind_grid = lt.discretise(wind_model, wind_step=4.0, **options).grid
+    grids = [(wind_model, wind_grid), (wind_model, dataclasses.replace(wind_grid, wind_edges=None)), (wave_model, lt.discretise(wave_model, **options).grid)]
+    for joint, grid in grids:
+        shared = lt.cell_probabilities(joint, grid)
+        probability, moved, cut = _separate_cell_probabilities(joint, grid)
+        assert np.array_equal(shared["probability"], probability) and np.array_equal(shared["moved"], moved)
+        assert shared["beyond_steepness_limit"] == cut
+        assert (moved.sum() > 0) == (limit != "none" and handling == "move") and (cut > 0) == (limit != "none" and handling == "cut")
+
+
 def test_bins_of_a_2d_model_are_unchanged(wave_model):
     """Stored from the code before wind bins existed (identical there to the last bit)."""
     bins = lt.discretise(wave_model, return_period=100)

@@ -138,6 +138,38 @@ class BinGrid:
         return cells if self.wind_edges is None else (self.wind_edges.size - 1, *cells)
 
 
+def _limited_periods(joint, grid: BinGrid, slice_height: np.ndarray, slice_probability: np.ndarray) -> tuple:
+    """The conditional probabilities of Tz with the steepness limit, moved or cut as ``grid``
+    says, of both cell_probabilities paths: (the CDF of Tz given Hs at the middle of each slice
+    (``slice_height``, (hbin, sub)) at the period edges, raised to its value at the slice's
+    limiting Tz: (hbin, sub, edge); the probability moved to the cell that holds the limiting
+    Tz, (..., hbin, tbin); the probability cut). ``slice_probability``: (..., hbin, sub), each
+    slice's probability, with a leading V bin axis for the wind model."""
+    edges = grid.period_edges
+    n_height = slice_height.shape[0]
+    heights = np.repeat(slice_height.ravel(), edges.size)
+    periods = np.tile(edges, slice_height.size)
+    conditional = joint.period_cdf(periods, heights).reshape(*slice_height.shape, edges.size)
+    leading = slice_probability.shape[:-2]
+    moved = np.zeros((*leading, n_height, edges.size - 1))
+    cut = 0.0
+    if grid.limit is not None:
+        limiting = grid.limit.limiting_zero_crossing_period(slice_height.ravel(), grid.gamma).reshape(slice_height.shape)
+        below = joint.period_cdf(limiting.ravel(), slice_height.ravel()).reshape(slice_height.shape)
+        conditional = np.maximum(conditional, below[..., None])
+        if grid.handling == "move":
+            # The cell that holds the limiting Tz (the first cell if the limit lies below the
+            # grid); a limit above the grid's top moves the probability out of the grid.
+            cell = np.clip(np.searchsorted(edges, limiting, side="right") - 1, 0, edges.size - 1)
+            inside = (cell < edges.size - 1).ravel()
+            rows = np.repeat(np.arange(n_height), grid.sub_steps)[inside]
+            for index in np.ndindex(leading):
+                np.add.at(moved[index], (rows, cell.ravel()[inside]), (slice_probability[index] * below).ravel()[inside])
+        else:
+            cut = float((slice_probability * below).sum())
+    return conditional, moved, cut
+
+
 def cell_probabilities(joint, grid: BinGrid) -> dict:
     """The probability per sea state of every (Hs, Tz) cell of ``grid`` under ``joint``, with the
     steepness limit applied, and what lies outside the cells.
@@ -158,25 +190,7 @@ def cell_probabilities(joint, grid: BinGrid) -> dict:
     slice_height, slice_edges = grid.slices()
     slice_cdf = joint.height_cdf(slice_edges.ravel()).reshape(slice_edges.shape)
     slice_probability = np.diff(slice_cdf, axis=1)
-    edges = grid.period_edges
-    heights = np.repeat(slice_height.ravel(), edges.size)
-    periods = np.tile(edges, slice_height.size)
-    conditional = joint.period_cdf(periods, heights).reshape(*slice_height.shape, edges.size)
-    moved = np.zeros((slice_height.shape[0], edges.size - 1))
-    cut = 0.0
-    if grid.limit is not None:
-        limiting = grid.limit.limiting_zero_crossing_period(slice_height.ravel(), grid.gamma).reshape(slice_height.shape)
-        below = joint.period_cdf(limiting.ravel(), slice_height.ravel()).reshape(slice_height.shape)
-        conditional = np.maximum(conditional, below[..., None])
-        if grid.handling == "move":
-            # The cell that holds the limiting Tz (the first cell if the limit lies below the
-            # grid); a limit above the grid's top moves the probability out of the grid.
-            cell = np.clip(np.searchsorted(edges, limiting, side="right") - 1, 0, edges.size - 1)
-            inside = cell < edges.size - 1
-            weight = slice_probability * below * inside
-            np.add.at(moved, (np.repeat(np.arange(slice_height.shape[0]), grid.sub_steps)[inside.ravel()], cell.ravel()[inside.ravel()]), weight.ravel()[inside.ravel()])
-        else:
-            cut = float((slice_probability * below).sum())
+    conditional, moved, cut = _limited_periods(joint, grid, slice_height, slice_probability)
     probability = (slice_probability[:, :, None] * np.diff(conditional, axis=2)).sum(axis=1) + moved
     inside_height = float(slice_cdf[-1, -1] - slice_cdf[0, 0])
     return {
@@ -198,24 +212,7 @@ def _wind_cell_probabilities(joint, grid: BinGrid) -> dict:
     given = joint.height_given_wind_cdf(slice_edges.ravel()[None, :], speeds[:, None]).reshape(speeds.size, *slice_edges.shape)
     # P(V slice) P(Hs slice | V at its middle), summed over each V bin's slices: (vbin, hbin, sub)
     slice_probability = (wind_probability[:, None, None] * np.diff(given, axis=2)).reshape(n_wind, grid.sub_steps, n_height, grid.sub_steps).sum(axis=1)
-    edges = grid.period_edges
-    heights = np.repeat(slice_height.ravel(), edges.size)
-    periods = np.tile(edges, slice_height.size)
-    conditional = joint.period_cdf(periods, heights).reshape(*slice_height.shape, edges.size)
-    moved = np.zeros((n_wind, n_height, edges.size - 1))
-    cut = 0.0
-    if grid.limit is not None:
-        limiting = grid.limit.limiting_zero_crossing_period(slice_height.ravel(), grid.gamma).reshape(slice_height.shape)
-        below = joint.period_cdf(limiting.ravel(), slice_height.ravel()).reshape(slice_height.shape)
-        conditional = np.maximum(conditional, below[..., None])
-        if grid.handling == "move":
-            cell = np.clip(np.searchsorted(edges, limiting, side="right") - 1, 0, edges.size - 1)
-            inside = (cell < edges.size - 1).ravel()
-            rows = np.repeat(np.arange(n_height), grid.sub_steps)[inside]
-            for v in range(n_wind):
-                np.add.at(moved[v], (rows, cell.ravel()[inside]), (slice_probability[v] * below).ravel()[inside])
-        else:
-            cut = float((slice_probability * below[None]).sum())
+    conditional, moved, cut = _limited_periods(joint, grid, slice_height, slice_probability)
     probability = np.einsum("vhs,hst->vht", slice_probability, np.diff(conditional, axis=2)) + moved
     inside_height = float((wind_probability * (given[:, -1, -1] - given[:, 0, 0])).sum())
     return {
