@@ -65,7 +65,7 @@ def test_list_parameters_shows_every_key_with_its_default_and_range(capsys):
     (length,) = rows["tether.length"]
     assert length[:2] == ["600", "a finite number > 0 m"] and "campaign" in length[2]
     assert rows["solver.cfl"][0][:2] == ["0.9", "a finite number > 0 and <= 1"]
-    assert rows["sea.spectrum"][0][1] == "one of 'regular', 'jonswap', 'pierson-moskowitz', 'table'"
+    assert rows["sea.spectrum"][0][1] == "one of 'regular', 'jonswap', 'pierson-moskowitz', 'table', 'components'"
     assert rows["campaign.duration"][0][0] == "3600" and rows["campaign.models"][0][0] == "[curved, straight]"
     # the paper's and a campaign's output sections differ: both are listed
     assert sorted(row[0] for row in rows["output.history_interval"]) == ["-", "0.25"]

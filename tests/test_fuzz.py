@@ -69,6 +69,7 @@ CASE_ACCEPTS = {
     "sea.gamma": {"number"},
     "sea.spectrum_table": set(),
     "sea.random_amplitudes": {"bool"},
+    "sea.components": set(),  # [[period, height, phase], ...]: none of the table's values is one
     "sea.seed": {"zero", "number"},
     "sea.realization": {"zero", "number"},
     "sea.wave_grid_step": set(),  # 1e-30 s cannot hold 20 peak periods; 3 s cuts 2.8 % of the spectrum
@@ -378,7 +379,7 @@ def accepted_case_values():
 # of their own instead of in the zip below.
 # Swept, but not written as a case coordinate.
 NOT_A_COORDINATE = {"platform.slices_per_column", "current.exponent"}
-UNSET_BY_DEFAULT = {"platform.file", "platform.drift_file", "wind.profile", "sea.gamma", "sea.spectrum_table", "sea.repeat_period", "sea.displaced_kinematics", "current.keel_depth",
+UNSET_BY_DEFAULT = {"platform.file", "platform.drift_file", "wind.profile", "sea.gamma", "sea.spectrum_table", "sea.components", "sea.repeat_period", "sea.displaced_kinematics", "current.keel_depth",
                     "solver.time_step", "solver.node_spacing", "current.shape", "current.profile", "current.profile_depth"}
 
 

@@ -223,6 +223,7 @@ VARIABLES: dict[str, dict] = {
     "sea_realization": {"units": "1", "long_name": "random sea realization"},
     "sea_random_amplitudes": {"units": "1", "long_name": "Rayleigh-distributed component amplitudes (1) or not (0)"},
     "sea_wave_grid_step": {"units": "s", "long_name": "time step of the synthesised wave kinematics"},
+    "sea_components": {"long_name": "listed wave components in words: period, height (crest to trough) and phase of each; empty for other seas"},
     # rainflow cycles at the top connection (simulate(..., fatigue=True))
     "top_slope_range": {
         "units": "rad",
@@ -571,8 +572,9 @@ def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
         "platform_keel_depth": column(lambda c: c.platform.keel_depth),
         "sea_spectrum": column(lambda c: c.sea.spectrum, object),
         "sea_wave_height": column(lambda c: c.sea.wave_height),
-        "sea_significant_height": column(lambda c: c.sea.significant_height),
-        "sea_peak_period": column(lambda c: c.sea.peak_period),
+        # listed components: their Hs = 4 sqrt(m0) and the highest one's period, which the statistics read as Tp
+        "sea_significant_height": column(lambda c: 4 * math.sqrt(c.sea.spectral_variance) if c.sea.spectrum == "components" else c.sea.significant_height),
+        "sea_peak_period": column(lambda c: c.sea.characteristic_period if c.sea.spectrum == "components" else c.sea.peak_period),
         "sea_gamma": column(lambda c: c.sea.resolved_gamma if c.sea.is_random else np.nan),
         "sea_seed": column(lambda c: c.sea.seed, np.int64),
         "sea_realization": column(lambda c: c.sea.realization, np.int64),
@@ -582,6 +584,7 @@ def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
         "sea_wave_number": column(lambda c: c.sea.wave_number),
         "sea_water_depth": column(lambda c: c.sea.water_depth),
         "sea_water_density": column(lambda c: c.sea.water_density),
+        "sea_components": column(lambda c: c.sea.components_description(), object),
         "sea_ramp_duration": column(lambda c: c.sea.ramp_duration),
         "sea_displaced_kinematics": column(lambda c: int(c.sea.kinematics_displaced), np.int8),
         "current_surface_speed": column(lambda c: c.current.surface_speed),

@@ -62,8 +62,8 @@ DERIVED_KEYS = {"sea.seed": "campaign.seed", "sea.realization": "sea.realization
 # alone, so a larger campaign is refused at once instead of after hours of building.
 MAX_CASES = 1_000_000
 # The deepest value a file needs, a sweep of tables of rows (sea.spectrum_table,
-# current.profile), is three arrays deep. Deeper values are refused before any message formats
-# them: repr() and json.dumps() recurse, and give up after a thousand levels.
+# sea.components, current.profile), is three arrays deep. Deeper values are refused before any
+# message formats them: repr() and json.dumps() recurse, and give up after a thousand levels.
 MAX_VALUE_DEPTH = 8
 # A larger integer has no float value (float() overflows), and no parameter takes one.
 LARGEST_NUMBER = sys.float_info.max
@@ -97,7 +97,7 @@ def _case_keys() -> list[str]:
 
 CASE_KEYS = _case_keys()
 # Keys whose value is a table (a list of rows): a list of tables is a sweep of them.
-TABLE_KEYS = ("sea.spectrum_table", "current.profile")
+TABLE_KEYS = ("sea.spectrum_table", "sea.components", "current.profile")
 
 
 def _is_table_sweep(value) -> bool:

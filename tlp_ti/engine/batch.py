@@ -267,13 +267,18 @@ def first_wave_point(case: Case) -> int:
     if sea.is_random:
         from ..physics.sea import BAND, depth_attenuation, wave_numbers
 
-        if sea.spectrum == "table":
-            table = np.array(sea.spectrum_table)
-            omega = np.linspace(table[0, 0], table[-1, 0], CUTOFF_FREQUENCIES)
+        if sea.spectrum == "components":
+            rows = np.array(sea.components)
+            omega = 2 * math.pi / rows[:, 0]
+            weight = (rows[:, 1] / 2) ** 2 * omega**2
         else:
-            peak = 2 * math.pi / sea.peak_period
-            omega = np.linspace(BAND[0] * peak, BAND[1] * peak, CUTOFF_FREQUENCIES)
-        weight = sea.spectral_density(omega) * omega**2
+            if sea.spectrum == "table":
+                table = np.array(sea.spectrum_table)
+                omega = np.linspace(table[0, 0], table[-1, 0], CUTOFF_FREQUENCIES)
+            else:
+                peak = 2 * math.pi / sea.peak_period
+                omega = np.linspace(BAND[0] * peak, BAND[1] * peak, CUTOFF_FREQUENCIES)
+            weight = sea.spectral_density(omega) * omega**2
         k = wave_numbers(omega, sea.water_depth)
         spread = np.sqrt(np.sum(weight[None, :] * depth_attenuation(k[None, :], depths[:, None], sea.water_depth) ** 2, axis=1))
     else:

@@ -368,6 +368,14 @@ def _memory_error(size: RunSize, available: int, cases, duration, history_interv
         if size.parts["wave synthesis"] >= size.parts["wave tables"]:
             if sea.repeat_period is not None:
                 return ParameterError("sea.repeat_period", sea.repeat_period, f"shorter for the wave synthesis to fit: {needs}")
+            if sea.spectrum == "components" and sea.component_repeat_points > sea.grid_points(duration):
+                # the components' common period, not the run, sets the synthesis
+                return ParameterError(
+                    "sea.components",
+                    [row[0] for row in sea.components],
+                    f"periods that repeat together sooner than after {sea.component_repeat_points * sea.wave_grid_step:g} s "
+                    f"(round them, e.g. to 0.1 s) for the wave synthesis to fit: {needs}",
+                )
             if sea.fft_length(duration) > scipy.fft.next_fast_len(sea.grid_points(duration), real=True):
                 # the grid was lengthened to resolve the spectrum: its peak period sets the synthesis
                 return ParameterError(

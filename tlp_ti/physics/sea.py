@@ -1,5 +1,5 @@
-"""Sea state and linear (Airy) wave kinematics: a regular wave, or a random sea synthesised
-from a spectrum as a sum of components.
+"""Sea state and linear (Airy) wave kinematics: a regular wave, a random sea synthesised
+from a spectrum as a sum of components, or a sea of listed components (a bichromatic sea).
 
 Every component travels in the surge direction ``x``: elevation ``eta = a cos(k x - w t + phi)``,
 horizontal particle velocity ``u = w a f(d) cos(k x - w t + phi)`` and local acceleration
@@ -35,6 +35,28 @@ A sea is refused when it is built (``ParameterError`` naming the parameter and i
 * a ``repeat_period`` it is given is too short for its components to hold the spectrum's
   variance within ``GRID_VARIANCE_TOLERANCE``.
 
+Listed components (``spectrum`` "components", ``components = [[period, height, phase], ...]``,
+s, m crest to trough, degrees): component i is ``(H_i / 2) cos(k_i x - w_i t + phi_i)``, the phase
+in the convention of the synthesis, so one component of phase 0 is the regular wave of that height
+and period, and ``phi_i`` is also the phase of :func:`tlp_ti.physics.drift.bichromatic_force`'s
+``a cos(w t - phi)`` at x = 0. They are synthesised like a random sea, on the wave grid and at the
+undisplaced hull, each exactly on the frequency grid: the repetition period is a whole number of
+every component's period. The periods, as written in decimals, are taken exactly: with the wave
+grid step they repeat together after the least common multiple of their periods in grid steps
+(12 s and 13 s at 0.5 s: 156 s), and by default the repetition period is the shortest multiple
+of it that holds the run (duration plus two grid steps). A ``repeat_period`` given must be such a
+multiple. A set of periods that repeats only after more than ``MAX_COMPONENT_REPEAT_POINTS`` grid
+steps (periods given to many decimals, or incommensurate with the grid step) is refused, with the
+common period named: rounding the periods to 0.1 s or 0.01 s brings it down. Each period must be
+at least ``COMPONENT_GRID_STEPS`` wave grid steps, where the kernels' cubic Hermite interpolation of
+the wave table holds a component to 0.1 % of its amplitude. Each component is checked against
+breaking like a regular wave (their groups, which reach the sum of the heights, are not);
+``gamma`` and ``random_amplitudes`` have no meaning here and are refused; ``seed`` and
+``realization`` choose only the wind's gusts, and ``wave_height``, ``wave_period``,
+``significant_height`` and ``peak_period`` are not read (the results record the components' Hs
+``4 sqrt(m0)`` and the highest one's period as ``sea_significant_height`` and ``sea_peak_period``).
+Components given with another spectrum are checked and not used, as a ``spectrum_table`` is.
+
 The run's pre-flight check (:func:`tlp_ti.engine.preflight.preflight`) checks the same variance
 on the frequency grid of the run's duration. A table is sampled at the grid's frequencies as it
 is given (a table may place single components, its density chosen for ``sqrt(2 S dw)``): its
@@ -46,6 +68,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 from scipy.optimize import brentq
@@ -55,8 +78,10 @@ from . import spectra
 from .motion import smooth_ramp
 
 GRAVITY = 9.80665  # m/s^2
-SPECTRA = ("regular", "jonswap", "pierson-moskowitz", "table")
+SPECTRA = ("regular", "jonswap", "pierson-moskowitz", "table", "components")
 RANDOM_SPECTRA = ("jonswap", "pierson-moskowitz", "table")
+# Seas synthesised on the wave grid: the random ones and the listed components.
+SYNTHESISED_SPECTRA = RANDOM_SPECTRA + ("components",)
 PARAMETRIC_SPECTRA = ("jonswap", "pierson-moskowitz")
 # Band of the parametric spectra, in multiples of the peak frequency: it holds all but ~0.2 % of the variance.
 BAND = (0.2, 5.0)
@@ -77,6 +102,17 @@ NYQUIST_LOSS = 0.01
 GRID_VARIANCE_TOLERANCE = 0.02
 # Repetition period, in peak periods, of a frequency grid lengthened to resolve the spectrum.
 RESOLVING_PEAK_PERIODS = 20
+# Listed components: the fewest wave grid steps a period (cubic Hermite interpolation of a
+# sinusoid of 8 steps a period is off by at most 0.09 % of its amplitude, of 4 steps by 1.1 %),
+# and the longest common repetition period, in grid steps (2^22 points: some 0.1 GB a series of
+# the synthesis' work arrays, 24 days at 0.5 s).
+COMPONENT_GRID_STEPS = 8
+MAX_COMPONENT_REPEAT_POINTS = 2**22
+COMPONENTS_KEY = "sea.components"
+COMPONENTS_REQUIREMENT = (
+    "[[period, height, phase], ...]: at least one row of three finite numbers, period > 0 (s), height >= 0 (m, crest "
+    "to trough), phase in degrees (any finite value), the periods distinct"
+)
 
 
 class SeaStateError(ParameterError):
@@ -290,7 +326,9 @@ class Sea:
     Regular wave: ``wave_height`` (crest to trough) and ``wave_period``. Random sea: ``spectrum``
     "jonswap" (``significant_height``, ``peak_period``, ``gamma``: None for the DNV-RP-C205 default
     from Tp/sqrt(Hs)), "pierson-moskowitz", or "table" (``spectrum_table``: [[omega, S], ...] in
-    rad/s and m^2 s/rad); ``random_amplitudes`` draws Rayleigh amplitudes, ``seed`` and
+    rad/s and m^2 s/rad); or "components" (``components``: [[period, height, phase], ...] in s,
+    m crest to trough and degrees, e.g. a bichromatic sea; see the module docstring);
+    ``random_amplitudes`` draws Rayleigh amplitudes, ``seed`` and
     ``realization`` choose the phases, ``wave_grid_step`` is the time step of the synthesised
     kinematics (the kernels interpolate them, cubic Hermite), ``repeat_period`` overrides the
     frequency grid's period.
@@ -310,6 +348,7 @@ class Sea:
     peak_period: float = 14.0
     gamma: float | None = None
     spectrum_table: tuple | None = None
+    components: tuple | None = None
     random_amplitudes: bool = False
     seed: int = 0
     realization: int = 0
@@ -363,6 +402,17 @@ class Sea:
             )
         if self.spectrum == "table" or self.spectrum_table is not None:
             set_(self, "spectrum_table", _check_table(self.spectrum_table))
+        if self.spectrum == "components" or self.components is not None:
+            set_(self, "components", _check_components(self.components))
+        if self.spectrum == "components":
+            if self.gamma is not None:
+                raise ParameterError(
+                    "sea.gamma", self.gamma, "unset (None) for sea.spectrum 'components': the components are given, not a spectrum"
+                )
+            if self.random_amplitudes:
+                raise ParameterError(
+                    "sea.random_amplitudes", True, "false for sea.spectrum 'components': the components' heights are given"
+                )
         check_choice("sea.breaking", self.breaking, BREAKING_OPTIONS)
         if self.breaking == "refuse" and self.beyond_breaking:
             raise self._breaking_error()
@@ -376,6 +426,8 @@ class Sea:
         random sea's Hs and Tp (a table's Hs = 4 sqrt(m0) and the period of its largest density)."""
         if not self.is_random:
             return self.wave_height, self.wave_period
+        if self.spectrum == "components":
+            return self._steepest_component[1:]
         if self.spectrum == "table":
             return 4.0 * math.sqrt(self.spectral_variance), self.characteristic_period
         return self.significant_height, self.peak_period
@@ -398,7 +450,15 @@ class Sea:
         else:
             why = f"breaking steepness H/L = 1/7, L = {length:.4g} m at {period:g} s in {water}"
         alternatives = {}
-        if not self.is_random:
+        if self.spectrum == "components":
+            row = self._steepest_component[0]
+            shortest = shortest_unbroken_period(height, depth)
+            longer = "" if shortest is None else f", or a period >= {_at_least(shortest)} s"
+            alternatives[COMPONENTS_KEY] = (
+                f"row {row + 1}: {height:g} m at {period:g} s",
+                f"components each below breaking: row {row + 1}'s height <= {_at_most(limit)} m at {period:g} s{longer}",
+            )
+        elif not self.is_random:
             alternatives["sea.wave_height"] = (height, f"<= {_at_most(limit)} m at sea.wave_period {period:g} s")
             shortest = shortest_unbroken_period(height, depth)
             if shortest is not None:
@@ -419,23 +479,98 @@ class Sea:
                 if shortest is not None:
                     alternatives["sea.peak_period"] = (period, f">= {_at_least(shortest)} s for an Hs of {height:g} m")
         if depth < DEEPEST_WATER:
-            shallowest = shallowest_unbroken_depth(height, period)
+            if self.spectrum == "components":
+                depths = [shallowest_unbroken_depth(h, t) for t, h, _ in self.components]
+                shallowest = None if any(d is None for d in depths) else max(depths)
+            else:
+                shallowest = shallowest_unbroken_depth(height, period)
             if shallowest is not None:
-                alternatives["sea.water_depth"] = (depth, f">= {_at_least(shallowest)} m for a {height:g} m wave of {period:g} s")
+                what = "for every component" if self.spectrum == "components" else f"for a {height:g} m wave of {period:g} s"
+                alternatives["sea.water_depth"] = (depth, f">= {_at_least(shallowest)} m {what}")
         alternatives["sea.breaking"] = (self.breaking, "'flag' to run it all the same, marked in the results' sea_beyond_breaking")
         return BreakingError(alternatives, why)
+
+    def components_description(self) -> str:
+        """The listed components in words ("12 s 8 m 0 deg; 13 s 6 m 90 deg"), empty for other seas."""
+        if self.spectrum != "components":
+            return ""
+        return "; ".join(f"{t:.10g} s {h:.10g} m {phase:.10g} deg" for t, h, phase in self.components)
+
+    @property
+    def _steepest_component(self) -> tuple[int, float, float]:
+        """(row, height, period) of the listed component nearest breaking (its height over its
+        breaking height the largest)."""
+        ratios = [h / breaking_height(t, self.water_depth) for t, h, _ in self.components]
+        row = int(np.argmax(ratios))
+        period, height, _ = self.components[row]
+        return row, height, period
+
+    # Listed components on the frequency grid ------------------------------------------------
+    @property
+    def component_repeat_points(self) -> int:
+        """Wave grid steps after which all listed components repeat together: the least common
+        multiple of their periods in grid steps, the periods and the step taken as the decimals
+        they are written in."""
+        return _common_repeat_points(tuple(row[0] for row in self.components), self.wave_grid_step)[0]
+
+    def component_indices(self, n_fft: int) -> np.ndarray:
+        """Each listed component's place j on the frequency grid of ``n_fft`` grid steps
+        (``w = 2 pi j / (n_fft wave_grid_step)``), in the order given."""
+        _, steps = _common_repeat_points(tuple(row[0] for row in self.components), self.wave_grid_step)
+        return np.array([int(n_fft * step.denominator // step.numerator) for step in steps], dtype=np.int64)
+
+    def _check_components_grid(self):
+        step = self.wave_grid_step
+        shortest = min(row[0] for row in self.components)
+        if shortest < COMPONENT_GRID_STEPS * step * (1 - 1e-12):
+            row = min(range(len(self.components)), key=lambda i: self.components[i][0])
+            raise SeaStateError(
+                {
+                    COMPONENTS_KEY: (
+                        f"row {row + 1}: a period of {shortest:g} s",
+                        f"periods >= {_at_least(COMPONENT_GRID_STEPS * step)} s at sea.wave_grid_step {step:g} s",
+                    ),
+                    "sea.wave_grid_step": (step, f"<= {_at_most(shortest / COMPONENT_GRID_STEPS)} s for a {shortest:g} s component"),
+                },
+                f"{COMPONENT_GRID_STEPS} wave grid steps a period, for the interpolated wave table to hold each component to 0.1 %",
+            )
+        points = _common_repeat_points(tuple(row[0] for row in self.components), step)[0]
+        if points > MAX_COMPONENT_REPEAT_POINTS:
+            raise ParameterError(
+                COMPONENTS_KEY,
+                [row[0] for row in self.components],
+                f"periods that repeat together within {MAX_COMPONENT_REPEAT_POINTS} wave grid steps of {step:g} s "
+                f"({MAX_COMPONENT_REPEAT_POINTS * step:.4g} s), for the frequency grid to hold each component exactly: these "
+                f"repeat together only after {points * step:.6g} s (the least common multiple of the periods in grid steps); "
+                "round the periods, e.g. to 0.1 s",
+            )
+        if self.repeat_period is not None:
+            n_fft = int(round(self.repeat_period / step))
+            if n_fft % points:
+                common = points * step
+                raise ParameterError(
+                    "sea.repeat_period",
+                    self.repeat_period,
+                    f"a whole number of every component's period, i.e. a multiple of {common:.10g} s "
+                    f"(e.g. {math.ceil(n_fft / points) * common:.10g} s); or unset, for the shortest such multiple that holds the run",
+                )
 
     # Wave grids that resolve the spectrum ---------------------------------------------------
     @property
     def _spectrum_identity(self) -> tuple:
         """What the spectrum's density depends on."""
+        if self.spectrum == "components":
+            return ("components", 0.0, 0.0, None, self.components)
         if self.spectrum == "table":
             return ("table", 0.0, 0.0, None, self.spectrum_table)
         return (self.spectrum, self.significant_height, self.peak_period, self.resolved_gamma, None)
 
     @property
     def spectral_variance(self) -> float:
-        """``m0`` (m^2) of the spectrum, integrated over all frequencies."""
+        """``m0`` (m^2) of the spectrum, integrated over all frequencies (listed components:
+        ``sum (H / 2)^2 / 2``)."""
+        if self.spectrum == "components":
+            return float(sum((h / 2) ** 2 / 2 for _, h, _ in self.components))
         if self.spectrum == "table":
             table = np.array(self.spectrum_table, dtype=float)
             return spectra.table_variance(table[:, 0], table[:, 1])
@@ -443,6 +578,10 @@ class Sea:
 
     def variance_above(self, omega: float) -> float:
         """The fraction of the spectrum's variance above the angular frequency ``omega``."""
+        if self.spectrum == "components":
+            total = self.spectral_variance
+            above = sum((h / 2) ** 2 / 2 for t, h, _ in self.components if 2 * math.pi / t > omega)
+            return float(above / total) if total > 0 else 0.0
         if self.spectrum == "table":
             table = np.array(self.spectrum_table, dtype=float)
             return spectra.table_variance_above(omega, table[:, 0], table[:, 1])
@@ -477,6 +616,9 @@ class Sea:
         return abs(self.grid_variance_ratio(n_fft) - 1.0) <= GRID_VARIANCE_TOLERANCE
 
     def _check_wave_grid(self):
+        if self.spectrum == "components":
+            self._check_components_grid()
+            return
         step, period = self.wave_grid_step, self.characteristic_period
         table = self.spectrum == "table"
         if not RESOLVING_PEAK_PERIODS * period / step <= MAX_GRID_POINTS:
@@ -576,7 +718,11 @@ class Sea:
 
     def check_frequency_grid(self, duration: float):
         """Refuse (``ParameterError``) a run of ``duration`` seconds whose frequency grid's
-        components would not hold the spectrum's variance within ``GRID_VARIANCE_TOLERANCE``."""
+        components would not hold the spectrum's variance within ``GRID_VARIANCE_TOLERANCE``
+        (listed components lie on the grid by its construction)."""
+        if self.spectrum == "components":
+            self.fft_length(duration)
+            return
         n_fft = self.fft_length(duration)
         if not self._grid_holds_variance(n_fft):
             raise self._frequency_grid_error(n_fft)
@@ -589,11 +735,16 @@ class Sea:
 
     @property
     def is_random(self) -> bool:
-        return self.spectrum in RANDOM_SPECTRA
+        """Whether the sea is synthesised on the wave grid: a random sea, or listed components
+        (not random, but carried through the same wave table, statistics and drift)."""
+        return self.spectrum in SYNTHESISED_SPECTRA
 
     @property
     def characteristic_period(self) -> float:
-        """The regular wave's period, or a random sea's peak period."""
+        """The regular wave's period, a random sea's peak period, or the period of the
+        highest listed component (the first of equal ones)."""
+        if self.spectrum == "components":
+            return max(self.components, key=lambda row: row[1])[0]
         if self.spectrum == "table":
             omega, density = np.array(self.spectrum_table).T
             return 2 * math.pi / omega[np.argmax(density)]
@@ -601,6 +752,10 @@ class Sea:
 
     @property
     def resolved_gamma(self) -> float:
+        """The JONSWAP gamma used: 1 for Pierson-Moskowitz, NaN where there is no parametric
+        spectrum (listed components)."""
+        if self.spectrum == "components":
+            return math.nan
         if self.spectrum == "pierson-moskowitz":
             return 1.0
         if self.gamma is not None:
@@ -641,10 +796,12 @@ class Sea:
     def spectral_density(self, omega):
         if not self.is_random:
             raise ValueError("a regular wave has no spectrum")
+        if self.spectrum == "components":
+            raise ValueError("listed components have no spectral density: their variance lies at single frequencies")
         return _spectral_density(*self._spectrum_identity, omega)
 
     def synthesis(self, duration: float) -> "Synthesis":
-        """The components of this random sea for a record of ``duration`` seconds."""
+        """The components of this random sea, or the listed ones, for a record of ``duration`` seconds."""
         if not self.is_random:
             raise ValueError("sea.spectrum 'regular' is not synthesised")
         return Synthesis.of(self, duration)
@@ -665,10 +822,15 @@ class Sea:
         """Wave-grid steps in one repetition period of the synthesised record: the shortest fast
         FFT length of at least :meth:`grid_points` (of at least :attr:`resolving_points` where
         the shorter one's components would miss the spectrum's variance), or ``repeat_period``
-        in grid steps."""
+        in grid steps. Listed components: the shortest multiple of their common repetition
+        period (:attr:`component_repeat_points`) of at least :meth:`grid_points`, or
+        ``repeat_period`` in grid steps."""
         import scipy.fft
 
         needed = self.grid_points(duration)
+        if self.repeat_period is None and self.spectrum == "components":
+            points = self.component_repeat_points
+            return points * int(math.ceil(needed / points))
         if self.repeat_period is None:
             n_fft = scipy.fft.next_fast_len(needed, real=True)
             if self.spectrum in PARAMETRIC_SPECTRA and n_fft < self.resolving_points and not self._grid_holds_variance(n_fft):
@@ -707,6 +869,54 @@ def _check_table(table):
     return tuple(tuple(row) for row in array.tolist())
 
 
+def _check_components(components):
+    def refuse(why=""):
+        return ParameterError(COMPONENTS_KEY, components, COMPONENTS_REQUIREMENT + (f": {why}" if why else ""))
+
+    if isinstance(components, (str, bytes, dict)) or not hasattr(components, "__iter__"):
+        raise refuse()
+    rows = list(components)
+    if not rows:
+        raise refuse("none given")
+    checked = []
+    for number, row in enumerate(rows, start=1):
+        if isinstance(row, (str, bytes, dict)) or not hasattr(row, "__iter__"):
+            raise refuse(f"row {number} is not a row of three numbers")
+        row = list(row)
+        if len(row) != 3:
+            raise refuse(f"row {number} has {len(row)} values")
+        for name, value in zip(("period", "height", "phase"), row):
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise refuse(f"row {number}'s {name} is not a number")
+            if not math.isfinite(float(value)):
+                raise refuse(f"row {number}'s {name} is not finite")
+        period, height, phase = (float(v) for v in row)
+        if not period > 0:
+            raise refuse(f"row {number}'s period is not > 0")
+        if height < 0:
+            raise refuse(f"row {number}'s height is negative")
+        checked.append((period, height, phase))
+    periods = [row[0] for row in checked]
+    for number, period in enumerate(periods, start=1):
+        first = periods.index(period) + 1
+        if first != number:
+            raise refuse(f"rows {first} and {number} share the period {period:g} s (one component: give its height and phase once)")
+    return tuple(checked)
+
+
+@functools.lru_cache(maxsize=256)
+def _common_repeat_points(periods: tuple, step: float):
+    """(least common multiple of the periods in grid steps, each period in grid steps as a
+    Fraction), the periods and the step read as the decimals Python writes them in."""
+    grid = Fraction(repr(float(step)))
+    in_steps = [Fraction(repr(float(period))) / grid for period in periods]
+    common = 1
+    for steps in in_steps:
+        # T = p / q steps (reduced): n steps hold a whole number n q / p of periods where p divides n
+        common = common * steps.numerator // math.gcd(common, steps.numerator)
+    return common, tuple(in_steps)
+
+
 @dataclass(frozen=True)
 class Synthesis:
     """The discretised random sea of one case: component angular frequencies, amplitudes, phases
@@ -725,6 +935,8 @@ class Synthesis:
     def of(cls, sea: Sea, duration: float) -> "Synthesis":
         step = sea.wave_grid_step
         n_fft = sea.fft_length(duration)
+        if sea.spectrum == "components":
+            return cls._of_components(sea, n_fft)
         j, omega, density, d_omega = _grid_components(*sea._spectrum_identity, step, n_fft)
         rng = np.random.default_rng(np.random.SeedSequence([sea.seed, sea.realization]))
         phase = rng.uniform(0.0, 2 * math.pi, omega.size)
@@ -737,6 +949,26 @@ class Synthesis:
             amplitude=np.sqrt(mean_square),
             phase=phase,
             wave_number=_grid_wave_numbers(n_fft, step, sea.water_depth, int(j[0]), int(j[-1]) + 1)[j - j[0]] if j.size else omega.copy(),
+            index=j,
+            n_fft=n_fft,
+            grid_step=step,
+            water_depth=sea.water_depth,
+        )
+
+    @classmethod
+    def _of_components(cls, sea: Sea, n_fft: int) -> "Synthesis":
+        step = sea.wave_grid_step
+        j = sea.component_indices(n_fft)
+        order = np.argsort(j, kind="stable")
+        rows = np.array(sea.components, dtype=float)[order]
+        j = j[order]
+        # the grid's own frequencies: 2 pi j / (n_fft dt) equals 2 pi / T to rounding
+        omega = j * (2 * math.pi / (n_fft * step))
+        return cls(
+            omega=omega,
+            amplitude=rows[:, 1] / 2.0,
+            phase=np.radians(rows[:, 2]),
+            wave_number=wave_numbers(omega, sea.water_depth),
             index=j,
             n_fft=n_fft,
             grid_step=step,
