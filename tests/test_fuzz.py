@@ -51,6 +51,7 @@ CASE_ACCEPTS = {
     "platform.wind_shape_coefficient": {"zero", "tiny", "number"},  # at most 5
     "platform.drift": set(),  # only the names none, mean and newman (these need a table)
     "platform.drift_file": set(),  # no value of the table names a drift table
+    "platform.splash_zone": set(),  # only the names none, extrapolated and wheeler
     "tether.length": POSITIVE,
     "tether.count": {"number"},
     "tether.mass_per_length": POSITIVE,
@@ -68,8 +69,8 @@ CASE_ACCEPTS = {
     "sea.peak_period": set(),  # Hs 12 m breaks below 7.3 s; no wave grid resolves 1e30 s
     "sea.gamma": {"number"},
     "sea.spectrum_table": set(),
-    "sea.random_amplitudes": {"bool"},
     "sea.components": set(),  # [[period, height, phase], ...]: none of the table's values is one
+    "sea.random_amplitudes": {"bool"},
     "sea.seed": {"zero", "number"},
     "sea.realization": {"zero", "number"},
     "sea.wave_grid_step": set(),  # 1e-30 s cannot hold 20 peak periods; 3 s cuts 2.8 % of the spectrum

@@ -75,6 +75,9 @@ class PackedBatch:
     setdown: bool = False
     # some rows have a steady force (layout.F_STEADY_FORCE): a compile-time switch of the kernels
     forced: bool = False
+    # some rows' columns have drag up to the instantaneous surface (platform.splash_zone; the element
+    # table then has the layout.E_SPLASH_* columns): a compile-time switch of the kernels
+    splash: bool = False
 
     @property
     def n_rows(self) -> int:
@@ -205,9 +208,54 @@ def wind_element(case: Case):
     return case.wind.air_density * platform.wind_drag, float(case.wind.mean_speed(platform.wind_height))
 
 
+def splashing(case: Case) -> bool:
+    """Whether the case's columns carry drag up to the instantaneous surface
+    (``platform.splash_zone``, on a hull with columns): a compile-time switch of the kernels."""
+    return case.platform.splash_zone != "none" and bool(case.platform.columns())
+
+
+def _hull_keys(case: Case):
+    """(each element's group key, the splash-zone strips as (key, drag constant per metre of
+    elevation)). Keys are (x, depth); with ``platform.splash_zone`` (x, depth, role): role 1 for
+    the elements of a column whose drag Wheeler's stretching scales by 1 + eta/d (finite depth),
+    2 for a strip, 0 for the rest, so that no strip or stretched element shares a group with an
+    element that does not stretch."""
+    platform = case.platform
+    elements = platform.elements
+    if not splashing(case):
+        return [(e.x, e.depth) for e in elements], []
+    keys = [(e.x, e.depth, 0) for e in elements]
+    strips = []
+    rho = case.sea.water_density
+    depth = case.sea.water_depth
+    for first, stop in platform.columns():
+        top = elements[first]
+        per_metre = 0.5 * rho * top.drag_coefficient * top.area / top.height
+        if platform.splash_zone == "extrapolated":
+            # the strip between z = 0 and eta, with the kinematics at z = 0
+            strips.append(((top.x, 0.0, 2), per_metre))
+            continue
+        # Wheeler: (1 + eta/d) [column + strip of eta (1 - h/d) / (1 + eta/d) at the keel]
+        keel = elements[stop - 1].bottom_depth
+        if math.isinf(depth):
+            strips.append(((top.x, keel, 2), per_metre))
+            continue
+        strips.append(((top.x, keel, 2), per_metre * (1.0 - keel / depth)))
+        for index in range(first, stop):
+            keys[index] = (elements[index].x, elements[index].depth, 1)
+    return keys, strips
+
+
+def _group_index(case: Case):
+    keys, strips = _hull_keys(case)
+    names = sorted(set(keys) | {key for key, _ in strips})
+    return keys, strips, names, {key: i for i, key in enumerate(names)}
+
+
 def hull_positions(case: Case) -> int:
-    """The hull's element positions (x, depth): the groups of :func:`hull_groups`."""
-    return len({(e.x, e.depth) for e in case.platform.elements})
+    """The hull's element positions (x, depth; and the splash-zone strips): the groups of
+    :func:`hull_groups`."""
+    return len(_group_index(case)[2])
 
 
 def gust_series(case: Case) -> int:
@@ -215,12 +263,26 @@ def gust_series(case: Case) -> int:
     return layout.W_FIRST_ELEMENT + 2 * hull_positions(case)
 
 
+def _element_series(case: Case) -> int:
+    groups = hull_positions(case) + has_wind(case)
+    return layout.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
+
+
+def splash_series(case: Case) -> int:
+    """The first of a random sea's splash-zone series in its wave table (layout.I_SPLASH_SERIES),
+    0 where it has none."""
+    return _element_series(case) if case.sea.is_random and splashing(case) else 0
+
+
 def hull_series(case: Case) -> int:
     """Series of a random sea's wave table for the hull (layout.W_*): inertia force (with the slow
     drift where platform.drift is "newman") and its rate, velocity and acceleration at each hull
-    position and, with wind, the gust and its rate, the positions padded to pairs."""
-    groups = hull_positions(case) + has_wind(case)
-    return layout.W_FIRST_ELEMENT + 2 * (groups + groups % 2)
+    position and, with wind, the gust and its rate, the positions padded to pairs; with
+    ``platform.splash_zone`` each element's drag change with the elevation and its rate."""
+    series = _element_series(case)
+    if splash_series(case):
+        series += series - layout.W_FIRST_ELEMENT
+    return series
 
 
 def wave_points(case: Case) -> int:
@@ -316,7 +378,8 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
     max_elements += max_elements % 2  # morison() takes elements in pairs
     row_float = np.zeros((n_rows, layout.N_ROW_FLOAT), dtype=dtype)
     row_int = np.zeros((n_rows, layout.N_ROW_INT), dtype=np.int32)
-    elements = np.zeros((n_rows, max_elements, layout.N_ELEMENT), dtype=dtype)
+    splash = any(splashing(case) for case in cases)
+    elements = np.zeros((n_rows, max_elements, layout.N_SPLASH_ELEMENT if splash else layout.N_ELEMENT), dtype=dtype)
     y = np.zeros((n_rows, n_points), dtype=dtype)
     v = np.zeros((n_rows, n_points), dtype=dtype)
     platform_state = np.zeros((n_rows, layout.N_PLATFORM), dtype=dtype)
@@ -347,11 +410,12 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
                 layout.LOADING_CODES[case.tether.loading],
                 layout.TENSION_CODES[case.tether.tension_model],
                 first_points[case_index],
+                splash_series(case),
             )
             if case.tether.loaded:
                 node_current[row, : nodes + 1] = current_at_points[case_index]
                 node_wave[row, : nodes + 1] = wave_at_points[case_index]
-            elements[row, : len(element_table)] = element_table
+            elements[row, : len(element_table), : element_table.shape[1]] = element_table
             surge = case.motion.mean_offset if model == "prescribed" else case.initial.surge
             shape, velocity = _initial_tether(case, heights, surge)
             y[row, : nodes + 1] = shape
@@ -400,6 +464,7 @@ def pack(cases, models=("curved", "straight"), duration=270.0, history_interval=
         loaded=any(case.tether.loaded for case in cases),
         setdown=any(case.tether.tension_model == "setdown" for case in cases),
         forced=bool(np.any(row_float[:, layout.F_STEADY_FORCE] != 0)),
+        splash=splash,
     )
 
 
@@ -436,20 +501,28 @@ def check_cases(cases) -> tuple:
 
 def hull_groups(case: Case) -> dict:
     """The hull's Morison elements grouped by position (x, depth): elements side by side feel the
-    same current and wave, so their drag constants and inertia weights add up."""
+    same current and wave, so their drag constants and inertia weights add up. ``stretch``: the
+    drag constant's change per metre of elevation at x (kg/m^2, ``platform.splash_zone``; the
+    splash-zone strips are groups of no drag or inertia of their own)."""
     rho = case.sea.water_density
     elements = case.platform.elements
-    keys = sorted({(e.x, e.depth) for e in elements})
-    index = {key: i for i, key in enumerate(keys)}
+    element_keys, strips, keys, index = _group_index(case)
     drag = np.zeros(len(keys))
     inertia = np.zeros(len(keys))
-    for e in elements:
-        i = index[(e.x, e.depth)]
+    for e, key in zip(elements, element_keys):
+        i = index[key]
         drag[i] += 0.5 * rho * e.drag_coefficient * e.area
         inertia[i] += rho * e.inertia_coefficient * e.volume
+    # the drag constant's change per metre of elevation at the group's x (platform.splash_zone)
+    stretch = np.zeros(len(keys))
+    for key, per_metre in strips:
+        stretch[index[key]] += per_metre
+    stretched = np.array([len(key) == 3 and key[2] == 1 for key in keys], dtype=bool)
+    if stretched.any():
+        stretch[stretched] = drag[stretched] / case.sea.water_depth
     x = np.array([k[0] for k in keys])
     depth = np.array([k[1] for k in keys])
-    return {"x": x, "depth": depth, "drag": drag, "inertia": inertia, "current": case.current_speed(depth)}
+    return {"x": x, "depth": depth, "drag": drag, "inertia": inertia, "current": case.current_speed(depth), "stretch": stretch}
 
 
 def group_inertia_weights(case: Case, wave_number) -> np.ndarray:
@@ -457,12 +530,11 @@ def group_inertia_weights(case: Case, wave_number) -> np.ndarray:
     wave numbers), in the convention of :mod:`tlp_ti.physics.diffraction`: the columns' by
     ``platform.diffraction``."""
     elements = case.platform.elements
-    keys = sorted({(e.x, e.depth) for e in elements})
-    index = {key: i for i, key in enumerate(keys)}
+    element_keys, _, keys, index = _group_index(case)
     per_element = inertia_weights(elements, wave_number, case.sea.water_density, case.platform.diffraction)
     weights = np.zeros((len(keys), per_element.shape[1]), dtype=complex)
-    for e, weight in zip(elements, per_element):
-        weights[index[(e.x, e.depth)]] += weight
+    for key, weight in zip(element_keys, per_element):
+        weights[index[key]] += weight
     return weights
 
 
@@ -486,6 +558,13 @@ def _wave_table(case: Case, duration: float, first_point: int, node_record=None)
     table[layout.W_INERTIA_RATE] = force_rate
     table[layout.W_FIRST_ELEMENT : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = velocity
     table[layout.W_FIRST_ELEMENT + 1 : layout.W_FIRST_ELEMENT + 2 * len(groups["x"]) : 2] = acceleration
+    first = splash_series(case)
+    if first:
+        for x in np.unique(groups["x"][groups["stretch"] != 0]):
+            elevation, rate = synthesis.elevation(n_grid, float(x))
+            for group in np.nonzero((groups["x"] == x) & (groups["stretch"] != 0))[0]:
+                table[first + 2 * group] = groups["stretch"][group] * elevation
+                table[first + 2 * group + 1] = groups["stretch"][group] * rate
     drift_series = None
     if case.platform.drift == "newman":
         from ..physics.drift import newman_force
@@ -541,7 +620,7 @@ def _case_constants(case: Case, dt: float, duration: float):
     dz = case.node_spacing
     groups = hull_groups(case)
     wind = wind_element(case)
-    table = np.zeros((len(groups["x"]) + (wind is not None), layout.N_ELEMENT))
+    table = np.zeros((len(groups["x"]) + (wind is not None), layout.N_SPLASH_ELEMENT if splashing(case) else layout.N_ELEMENT))
     hull = slice(0, len(groups["x"]))
     table[hull, layout.E_DRAG] = groups["drag"]
     table[hull, layout.E_CURRENT] = groups["current"]
@@ -555,6 +634,10 @@ def _case_constants(case: Case, dt: float, duration: float):
         velocity_amplitude = omega * sea.amplitude * sea.depth_attenuation(groups["depth"])
         table[hull, layout.E_WAVE_COS] = velocity_amplitude * np.cos(k * groups["x"])
         table[hull, layout.E_WAVE_SIN] = velocity_amplitude * np.sin(k * groups["x"])
+        if splashing(case):
+            # the elevation a cos(k x + phi) at the group's x, in the phase of its velocity
+            table[hull, layout.E_SPLASH_COS] = groups["stretch"] * sea.amplitude * np.cos(k * groups["x"])
+            table[hull, layout.E_SPLASH_SIN] = groups["stretch"] * sea.amplitude * np.sin(k * groups["x"])
         if platform.diffraction == "none":
             inertia_weight = groups["inertia"] * omega
             inertia_cos = np.sum(inertia_weight * table[hull, layout.E_WAVE_SIN])

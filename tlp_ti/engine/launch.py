@@ -53,6 +53,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
         "rows": packed.n_rows,
         "points": field_points(int(packed.row_int[:, layout.I_NODES].max()), K.LaunchConfig.sweep_lanes),
         "elements": packed.elements.shape[1],
+        "element_columns": packed.elements.shape[2],
         "snapshots": max(1, len(packed.snapshot_samples)),
         "wave_series": 1,
         "wave_points": 2,
@@ -105,7 +106,7 @@ def _device_buffers(packed: PackedBatch, ti_float, config, cycles: CycleCollecto
     shapes = {
         "row_float": (ti_float, (rows, layout.N_ROW_FLOAT)),
         "row_int": (ti.i32, (rows, layout.N_ROW_INT)),
-        "elements": (ti_float, (rows, sizes["elements"] // 2, layout.N_ELEMENT), 2),  # (even, odd) element
+        "elements": (ti_float, (rows, sizes["elements"] // 2, sizes["element_columns"]), 2),  # (even, odd) element
         # the tether shape at even and at odd time levels (kernels.step.step_row)
         "y": (ti_float, (rows, sizes["points"])),
         "y_odd": (ti_float, (rows, sizes["points"])),
@@ -218,7 +219,7 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
     _load(fields["y"], shape)
     _load(fields["y_odd"], shape)
     # element tables [row, element, E_*] as pairs of elements [row, pair, E_*] x (even, odd)
-    pairs = packed.elements.astype(dtype).reshape(rows, -1, 2, layout.N_ELEMENT).transpose(0, 1, 3, 2)
+    pairs = packed.elements.astype(dtype).reshape(rows, -1, 2, packed.elements.shape[2]).transpose(0, 1, 3, 2)
     _load(fields["elements"], pairs)
     _load(fields["row_int"], packed.row_int.astype(np.int32))
     fields["status"].fill(0)
@@ -247,7 +248,7 @@ def run_taichi(packed: PackedBatch, progress=None, collector=None, cycles: Cycle
     chunk = max(1, min(chunk, LAUNCH_WORK // _work_per_sample(packed)))
     plan = _launch_plan(packed, chunk)
     waves = [fields["wave"], fields["wave_origin"], fields["node_current"], fields["node_wave"], fields["node_table"]]
-    switches = [bool(packed.loaded), bool(packed.setdown), bool(packed.forced)]
+    switches = [bool(packed.loaded), bool(packed.setdown), bool(packed.forced), bool(packed.splash)]
 
     def count(closing):
         K.count_cycles(

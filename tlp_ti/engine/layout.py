@@ -70,7 +70,8 @@ I_WAVE_TABLE = 4  # 1: the wave comes from the wave table (random sea), 0: analy
 I_LOADING = 5  # LOAD_NONE, LOAD_CURRENT or LOAD_WAVES (tether.loading)
 I_TENSION_MODEL = 6  # TENSION_CONSTANT or TENSION_SETDOWN
 I_FIRST_WAVE_NODE = 7  # first tether point with wave kinematics (points up to N); N + 1: none
-N_ROW_INT = 8
+I_SPLASH_SERIES = 8  # random seas with platform.splash_zone: the wave table's first splash-zone series (below); 0: none
+N_ROW_INT = 9
 
 LOAD_NONE, LOAD_CURRENT, LOAD_WAVES = 0, 1, 2
 LOADING_CODES = {"none": LOAD_NONE, "current": LOAD_CURRENT, "current+waves": LOAD_WAVES}
@@ -82,6 +83,8 @@ TENSION_CODES = {"constant": TENSION_CONSTANT, "setdown": TENSION_SETDOWN}
 W_INERTIA = 0  # inertia force sum rho Cm V du/dt (N); MacCamy-Fuchs's per component on the columns
 W_INERTIA_RATE = 1
 W_FIRST_ELEMENT = 2  # element e: velocity at 2 + 2 e, acceleration at 3 + 2 e
+# With platform.splash_zone, after the elements' series (padded to pairs), from I_SPLASH_SERIES:
+# element e's s eta (kg/m, see E_SPLASH_COS) at I_SPLASH_SERIES + 2 e, its rate at + 1.
 # Random seas with tether.loading "current+waves": the tether points' wave velocity and its rate
 # on the same grid, node_table[row, grid point - wave_origin[row], K_*, j - I_FIRST_WAVE_NODE]:
 # for one grid point the points lie side by side, so the tether sweep reads them with unit
@@ -95,6 +98,12 @@ E_CURRENT = 1  # U at the element (m/s)
 E_WAVE_COS = 2  # omega a f(d) cos(k x): wave velocity = ramp (E_WAVE_COS cos(phi) - E_WAVE_SIN sin(phi))
 E_WAVE_SIN = 3  # omega a f(d) sin(k x)
 N_ELEMENT = 4
+# Batches with platform.splash_zone: the drag constant follows the elevation eta at the element,
+# E_DRAG + s eta with s per metre of elevation (kernels.hull.morison), for a regular wave
+# E_DRAG + ramp (E_SPLASH_COS cos(phi) - E_SPLASH_SIN sin(phi)).
+E_SPLASH_COS = 4  # s a cos(k x)
+E_SPLASH_SIN = 5  # s a sin(k x)
+N_SPLASH_ELEMENT = 6
 # Element tables hold an even number of rows (a zero row after an odd count): see morison().
 
 # platform_state columns

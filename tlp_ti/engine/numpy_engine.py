@@ -30,8 +30,10 @@ def _prescribed_surge(f, t):
     )
 
 
-def _morison(f, elements, t, surge, velocity, waves=None):
-    """As kernels.hull.morison; ``waves`` = (tables (row, series, point), tabled rows mask) for random seas."""
+def _morison(f, elements, t, surge, velocity, waves=None, splash=None):
+    """As kernels.hull.morison; ``waves`` = (tables (row, series, point), tabled rows mask) for random seas;
+    ``splash`` = (each element's index among the tables' value series, whether it has one) with
+    platform.splash_zone in a random sea."""
     wave_ramp = _ramp(t, f[:, layout.F_WAVE_RAMP])
     phase = f[:, layout.F_WAVE_NUMBER] * surge - f[:, layout.F_WAVE_FREQUENCY] * t
     cos_phase = wave_ramp * np.cos(phase)
@@ -52,7 +54,15 @@ def _morison(f, elements, t, surge, velocity, waves=None):
         wave = np.where(tabled[:, None], value[:, 1 : 1 + n_elements], wave)
     inertia = inertia + wave_ramp * f[:, layout.F_STEADY_FORCE]
     relative = elements[:, :, layout.E_CURRENT] + wave - velocity[:, None]
-    magnitude = elements[:, :, layout.E_DRAG] * np.abs(relative)
+    drag_constant = elements[:, :, layout.E_DRAG]
+    if elements.shape[2] > layout.N_ELEMENT:
+        stretch = elements[:, :, layout.E_SPLASH_COS] * cos_phase[:, None] - elements[:, :, layout.E_SPLASH_SIN] * sin_phase[:, None]
+        if waves is not None:
+            index, has_series = splash
+            tabled_stretch = np.where(has_series, np.take_along_axis(value, index, axis=1), 0.0)
+            stretch = np.where(tabled[:, None], tabled_stretch, stretch)
+        drag_constant = drag_constant + stretch
+    magnitude = drag_constant * np.abs(relative)
     return inertia, np.sum(magnitude * relative, axis=1), -2.0 * np.sum(magnitude, axis=1)
 
 
@@ -93,6 +103,16 @@ def run_numpy(packed, progress=None):
             if table is not None:
                 tables[case_index * n_models : (case_index + 1) * n_models, : table.shape[0], : table.shape[1]] = table
         waves = (tables, ints[:, layout.I_WAVE_TABLE] != 0)
+    splash = None
+    if waves is not None and elements.shape[2] > layout.N_ELEMENT:
+        # element e's s eta is series I_SPLASH_SERIES + 2 e, value I_SPLASH_SERIES / 2 + e; only
+        # the row's own pairs have one
+        element = np.arange(elements.shape[1])[None, :]
+        first = ints[:, layout.I_SPLASH_SERIES][:, None]
+        pairs = (ints[:, layout.I_ELEMENTS][:, None] + 1) // 2
+        has_series = (first > 0) & (element < 2 * pairs)
+        index = np.where(has_series, first // 2 + element, 0)
+        splash = (index, has_series)
 
     dt = f[:, layout.F_DT]
     dz = f[:, layout.F_DZ]
@@ -129,7 +149,7 @@ def run_numpy(packed, progress=None):
         rows_t, None
     ]
     v[:, 1:-1] -= 0.5 * dt_t * acceleration
-    inertia, platform_drag, _ = _morison(f, elements, zero, surge, velocity, waves)
+    inertia, platform_drag, _ = _morison(f, elements, zero, surge, velocity, waves, splash)
     below = np.zeros_like(surge)
     below[rows_t] = y[:, nodes - 1]
     force = (
@@ -175,7 +195,7 @@ def run_numpy(packed, progress=None):
                 y[:, 1:-1] = centre + dt_t * new_tether_velocity
 
                 guess = 1.5 * velocity_half - 0.5 * velocity_previous
-                inertia, platform_drag, drag_slope = _morison(f, elements, t, surge, guess, waves)
+                inertia, platform_drag, drag_slope = _morison(f, elements, t, surge, guess, waves, splash)
                 top = top_drag * np.abs(guess)
                 known = (
                     inertia

@@ -199,7 +199,7 @@ class Case:
         ``length``, ``tension``, ``mass_per_length``, ``diameter``, ``added_mass_coefficient``,
         ``drag_coefficient`` and ``sea.water_depth``. Every other value given in the same call
         then overrides those, whatever their order. ``platform.slices_per_column`` alone rebuilds
-        the current hull (keeping its mass and ``platform.diffraction``). Unknown names raise
+        the current hull (keeping its mass, ``platform.diffraction`` and its other options). Unknown names raise
         ``ParameterError`` with the known ones.
         """
         try:
@@ -287,12 +287,12 @@ def _describe(value) -> str:
 
 PLATFORM_KEYS = (
     "preset", "file", "mass", "slices_per_column", "diffraction",
-    "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_file",
+    "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_file", "splash_zone",
 )
 # What a platform keeps when its hull is rebuilt with other slices.
-KEPT_ON_REBUILD = ("mass", "diffraction", "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_table")
+KEPT_ON_REBUILD = ("mass", "diffraction", "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_table", "splash_zone")
 # The platform values a change names directly (platform.drift_file sets drift_table).
-DIRECT_PLATFORM_VALUES = ("mass", "diffraction", "wind_area", "wind_height", "wind_shape_coefficient")
+DIRECT_PLATFORM_VALUES = ("mass", "diffraction", "wind_area", "wind_height", "wind_shape_coefficient", "splash_zone")
 
 
 def _platform_definition(values: dict, platform: Platform):

@@ -19,7 +19,8 @@ A platform file holds
   the height of its centre ``wind_height`` m and its ``wind_shape_coefficient``), and the wave
   drift (``drift``: ``"none"``, ``"mean"`` or ``"newman"``, and ``drift_file``, a table of the
   mean drift coefficient by frequency, relative to the platform file's folder; see
-  :mod:`tlp_ti.physics.drift`);
+  :mod:`tlp_ti.physics.drift`), and the columns' drag up to the instantaneous free surface
+  (``splash_zone``: ``"none"``, ``"extrapolated"`` or ``"wheeler"``; see :class:`Platform`);
 * the hull, any mix of ``[[column]]`` (vertical circular columns through the surface: ``x``, ``y``,
   ``diameter``, ``draft``, ``drag_coefficient``, ``inertia_coefficient``), ``[[pontoon]]``
   (horizontal rectangular members: ``start`` and ``end`` = [x, y], ``width``, ``height``,
@@ -64,6 +65,10 @@ DIFFRACTION_MODELS = ("none", "maccamy-fuchs")
 # Second-order wave drift on the hull (tlp_ti.physics.drift): none, its mean only, or the mean and
 # the slow drift by Newman's approximation.
 DRIFT_MODELS = ("none", "mean", "newman")
+# The columns' drag in the splash zone: wetted to the still-water level only ("none"), to the
+# instantaneous elevation with the kinematics above z = 0 those at z = 0 ("extrapolated",
+# DNV-RP-C205's vertical stretching), or with Wheeler's stretching.
+SPLASH_ZONE_MODELS = ("none", "extrapolated", "wheeler")
 # The wind-exposed area's centre, m above still water: where the wind profile is taken.
 WIND_HEIGHTS = (1.0, 1000.0)
 
@@ -120,7 +125,17 @@ class Platform:
     ``wind_height`` m above still water, with ``wind_shape_coefficient``; the wind's force is
     ``0.5 rho_air Cs A |V - Y'| (V - Y')`` (:mod:`tlp_ti.physics.wind`). ``drift``: the
     second-order wave drift, ``"none"``, ``"mean"`` or ``"newman"`` (:mod:`tlp_ti.physics.drift`),
-    from ``drift_table`` (a :class:`~tlp_ti.physics.drift.DriftTable`)."""
+    from ``drift_table`` (a :class:`~tlp_ti.physics.drift.DriftTable`).
+
+    ``splash_zone``: where the columns' drag ends. ``"none"``: at still water (z = 0), the paper's
+    model. ``"extrapolated"`` (DNV-RP-C205's vertical stretching): at the instantaneous elevation
+    eta(t) at the column's position, the current and wave above z = 0 those at z = 0, and for
+    eta < 0 the dry strip [eta, 0] taken off. ``"wheeler"``: Wheeler's stretching, the linear
+    kinematics (current included) of z' = (z - eta) d / (d + eta) at z (d the water depth; deep
+    water z' = z - eta): the column from the keel -h to eta is (1 + eta/d) times its linear
+    integral from z'_b = (-h - eta) d / (d + eta) to 0, its elements times 1 + eta/d and a strip
+    of length eta (1 - h/d) with the keel's kinematics. The columns are :meth:`columns`; pontoons
+    and other elements keep the linear kinematics at their mean depth and their wetted length."""
 
     mass: float = 4.5e7
     elements: tuple = ()
@@ -132,6 +147,7 @@ class Platform:
     wind_shape_coefficient: float = 1.0
     drift: str = "none"
     drift_table: object = None
+    splash_zone: str = "none"
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -152,6 +168,7 @@ class Platform:
         set_(self, "wind_height", check_number("platform.wind_height", self.wind_height, unit="m", ge=low, le=high))
         set_(self, "wind_shape_coefficient", check_number("platform.wind_shape_coefficient", self.wind_shape_coefficient, ge=0, le=5))
         check_choice("platform.drift", self.drift, DRIFT_MODELS)
+        check_choice("platform.splash_zone", self.splash_zone, SPLASH_ZONE_MODELS)
         if self.drift_table is not None:
             from .drift import DriftTable
 
@@ -185,6 +202,36 @@ class Platform:
     def keel_depth(self) -> float:
         return max(e.bottom_depth for e in self.elements)
 
+    def columns(self) -> tuple:
+        """The vertical columns through the surface, as (first element, stop element) index
+        ranges: runs of consecutive elements at one x, of one width (area / height) and drag
+        coefficient, the first reaching still water and each next one beginning where the one
+        before ends (as the platform files' [[column]] tables are sliced)."""
+        runs = []
+        elements = self.elements
+        index = 0
+        while index < len(elements):
+            first = elements[index]
+            if not (first.height > 0 and abs(first.depth - 0.5 * first.height) <= 1e-9 * first.height):
+                index += 1
+                continue
+            width = first.area / first.height
+            stop = index + 1
+            while stop < len(elements):
+                below, above = elements[stop], elements[stop - 1]
+                if not (
+                    below.height > 0
+                    and below.x == first.x
+                    and below.drag_coefficient == first.drag_coefficient
+                    and abs(below.area / below.height - width) <= 1e-9 * max(width, 1e-300)
+                    and abs((below.depth - 0.5 * below.height) - above.bottom_depth) <= 1e-9 * above.bottom_depth
+                ):
+                    break
+                stop += 1
+            runs.append((index, stop))
+            index = stop
+        return tuple(runs)
+
 
 PACKAGED = Path(__file__).resolve().parent / "platforms"
 # Sea water (DNV-RP-C205) and standard gravity, for the balance check only: a case's own
@@ -202,7 +249,7 @@ MAX_EXTENT = 1.0e4
 TOP_KEYS = ("name", "description", "platform", "column", "pontoon", "element", "tether")
 PLATFORM_KEYS = (
     "mass", "water_depth", "slices_per_column", "check_balance", "balance_tolerance", "diffraction",
-    "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_file",
+    "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_file", "splash_zone",
 )
 COLUMN_KEYS = ("x", "y", "diameter", "draft", "drag_coefficient", "inertia_coefficient")
 PONTOON_KEYS = ("start", "end", "width", "height", "bottom_depth", "drag_coefficient", "added_mass_coefficient", "slices")
@@ -486,6 +533,7 @@ def parse_platform(
         "wind_shape_coefficient": reader.number(section, "platform", "wind_shape_coefficient", default=1.0, ge=0, le=5),
     }
     drift = check_choice(reader.key("platform.drift"), section.get("drift", "none"), DRIFT_MODELS)
+    splash_zone = check_choice(reader.key("platform.splash_zone"), section.get("splash_zone", "none"), SPLASH_ZONE_MODELS)
     drift_table = None
     if "drift_file" in section:
         drift_table = _drift_table(reader, section["drift_file"], source or file, needed=drift != "none")
@@ -514,7 +562,7 @@ def parse_platform(
 
     platform = Platform(
         mass=mass, elements=tuple(elements), preset=preset or name, file=None if preset else (source or str(file)), diffraction=diffraction,
-        drift=drift, drift_table=drift_table, **wind,
+        drift=drift, drift_table=drift_table, splash_zone=splash_zone, **wind,
     )
     keel = platform.keel_depth
     if not keel < water_depth:

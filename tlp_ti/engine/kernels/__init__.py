@@ -22,6 +22,9 @@ Scheme (per row, time level n, staggered velocities v^{n-1/2}):
   load moment about the anchor quasi-statically. Set-down rows recompute the tension from the
   offset at every step. Both are compile-time switches of the kernels: batches without them run
   the paper's model alone, bit for bit.
+* splash zone (rows with platform.splash_zone): the hull's drag constants follow the elevation at
+  each element (the columns' strips to the instantaneous surface, Wheeler's 1 + eta/d); a
+  compile-time switch as well.
 
 The modules name the parts, in the order they build on each other: :mod:`.settings` (compile-time
 settings), :mod:`.waves`, :mod:`.windows` (host <-> field copies), :mod:`.tether`,

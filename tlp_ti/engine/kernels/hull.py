@@ -7,6 +7,8 @@ from ..layout import (
     CURVED,
     E_CURRENT,
     E_DRAG,
+    E_SPLASH_COS,
+    E_SPLASH_SIN,
     E_WAVE_COS,
     E_WAVE_SIN,
     F_COUNT,
@@ -22,8 +24,10 @@ from ..layout import (
     F_TOP_DRAG,
     F_TOP_FLUID_INERTIA,
     F_WAVE_RAMP,
+    I_ELEMENTS,
     I_LOADING,
     I_NODES,
+    I_SPLASH_SERIES,
     I_WAVE_TABLE,
     LOAD_NONE,
     PRESCRIBED,
@@ -51,13 +55,25 @@ def pair_drag(elements: ti.template(), row, pair, wave_pair, velocity, drag_pair
 
 
 @ti.func
-def morison(constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, t, cos_phase, sin_phase, velocity, forced: ti.template()):
+def stretched_pair_drag(elements: ti.template(), row, pair, wave_pair, stretch_pair, velocity, drag_pair, slope_pair):
+    """:func:`pair_drag` with the drag constants changed by ``stretch_pair`` (the splash zone's
+    s eta, which does not depend on the platform's velocity: drag and slope scale alike)."""
+    relative = elements[row, pair, E_CURRENT] + wave_pair - velocity
+    magnitude = (elements[row, pair, E_DRAG] + stretch_pair) * ti.abs(relative)
+    return drag_pair + magnitude * relative, slope_pair - 2.0 * magnitude
+
+
+@ti.func
+def morison(constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, t, cos_phase, sin_phase, velocity, forced: ti.template(), splash: ti.template()):
     """Wave inertia and platform drag at time t, with the drag's derivative in the platform velocity.
 
     Regular wave: from ``cos_phase``, ``sin_phase`` of the wave phase k Y - w t. Random sea: cubic
     Hermite interpolation of the wave table. ``forced`` (compile-time): some rows of the batch have
     a steady force (F_STEADY_FORCE, the wave drift of a regular wave), faded in with the wave and
-    added to the inertia force. Returns (inertia force, drag force, d drag / d velocity)."""
+    added to the inertia force. ``splash`` (compile-time): some rows' drag constants follow the
+    elevation at their elements (platform.splash_zone: E_SPLASH_* of a regular wave, the table's
+    series from I_SPLASH_SERIES of a random sea). Returns (inertia force, drag force,
+    d drag / d velocity)."""
     wave_ramp = ramp(t, constants[F_WAVE_RAMP])
     inertia = 0.0
     # Two partial sums per quantity (elements come in pairs, zero-padded): the per-step platform
@@ -67,6 +83,12 @@ def morison(constants: ti.template(), codes: ti.template(), elements: ti.templat
     slope_pair = ti.Vector([0.0, 0.0])
     if codes[I_WAVE_TABLE] != 0:
         point, h00, h10, h01, h11 = table_weights(constants, wave_origin, row, t, wave_ramp)
+        splash_first = 0
+        splash_pairs = 0
+        if ti.static(splash):
+            # the row's own pairs only: past them the window holds another series, or none
+            splash_first = codes[I_SPLASH_SERIES]
+            splash_pairs = (codes[I_ELEMENTS] + 1) // 2
         inertia = (
             h00 * wave[row, point, W_INERTIA]
             + h10 * wave[row, point, W_INERTIA_RATE]
@@ -79,7 +101,17 @@ def morison(constants: ti.template(), codes: ti.template(), elements: ti.templat
                 h00 * wave[row, point, u] + h10 * wave[row, point, u + 1] + h01 * wave[row, point + 1, u] + h11 * wave[row, point + 1, u + 1],
                 h00 * wave[row, point, u + 2] + h10 * wave[row, point, u + 3] + h01 * wave[row, point + 1, u + 2] + h11 * wave[row, point + 1, u + 3],
             ])
-            drag_pair, slope_pair = pair_drag(elements, row, pair, wave_pair, velocity, drag_pair, slope_pair)
+            if ti.static(splash):
+                stretch_pair = ti.Vector([0.0, 0.0])
+                if splash_first > 0 and pair < splash_pairs:
+                    s = splash_first + 4 * pair
+                    stretch_pair = ti.Vector([
+                        h00 * wave[row, point, s] + h10 * wave[row, point, s + 1] + h01 * wave[row, point + 1, s] + h11 * wave[row, point + 1, s + 1],
+                        h00 * wave[row, point, s + 2] + h10 * wave[row, point, s + 3] + h01 * wave[row, point + 1, s + 2] + h11 * wave[row, point + 1, s + 3],
+                    ])
+                drag_pair, slope_pair = stretched_pair_drag(elements, row, pair, wave_pair, stretch_pair, velocity, drag_pair, slope_pair)
+            else:
+                drag_pair, slope_pair = pair_drag(elements, row, pair, wave_pair, velocity, drag_pair, slope_pair)
     else:
         if wave_ramp < 1.0:  # after the fade-in the ramp is exactly 1: no multiplication on the chain
             cos_phase *= wave_ramp
@@ -87,7 +119,11 @@ def morison(constants: ti.template(), codes: ti.template(), elements: ti.templat
         inertia = constants[F_INERTIA_COS] * cos_phase + constants[F_INERTIA_SIN] * sin_phase
         for pair in range(elements.shape[1]):
             wave_pair = elements[row, pair, E_WAVE_COS] * cos_phase - elements[row, pair, E_WAVE_SIN] * sin_phase
-            drag_pair, slope_pair = pair_drag(elements, row, pair, wave_pair, velocity, drag_pair, slope_pair)
+            if ti.static(splash):
+                stretch_pair = elements[row, pair, E_SPLASH_COS] * cos_phase - elements[row, pair, E_SPLASH_SIN] * sin_phase
+                drag_pair, slope_pair = stretched_pair_drag(elements, row, pair, wave_pair, stretch_pair, velocity, drag_pair, slope_pair)
+            else:
+                drag_pair, slope_pair = pair_drag(elements, row, pair, wave_pair, velocity, drag_pair, slope_pair)
     if ti.static(forced):
         inertia += wave_ramp * constants[F_STEADY_FORCE]
     drag = drag_pair[0] + drag_pair[1]
@@ -96,7 +132,7 @@ def morison(constants: ti.template(), codes: ti.template(), elements: ti.templat
 
 
 @ti.func
-def platform_forces(constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous, forced: ti.template()):
+def platform_forces(constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous, forced: ti.template(), splash: ti.template()):
     """The first half of :func:`platform_step`: the extrapolated mid-step velocity (the guess)
     and the Morison force at t linearised about it (none for a prescribed motion)."""
     guess = 1.5 * velocity_half - 0.5 * velocity_previous
@@ -105,7 +141,7 @@ def platform_forces(constants: ti.template(), codes: ti.template(), elements: ti
     drag_slope = 0.0
     if model != PRESCRIBED:
         inertia, platform_drag, drag_slope = morison(
-            constants, codes, elements, wave, wave_origin, row, t, cos_phase, sin_phase, guess, forced
+            constants, codes, elements, wave, wave_origin, row, t, cos_phase, sin_phase, guess, forced, splash
         )
     return guess, inertia, platform_drag, drag_slope
 
@@ -164,11 +200,11 @@ def platform_advance(
 def platform_step(
     constants: ti.template(), codes: ti.template(), elements: ti.template(), wave: ti.template(), wave_origin: ti.template(), row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
     top_stiffness, straight_stiffness, loaded: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(), point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,
-    forced: ti.template(),
+    forced: ti.template(), splash: ti.template(),
 ):
     """Advance the platform over one step. Returns (Y^{n+1}, V^{n+1/2}, V^n, hydrodynamic force
     at n, the straight model's load moment I at n (loaded rows, else 0))."""
-    guess, inertia, platform_drag, drag_slope = platform_forces(constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous, forced)
+    guess, inertia, platform_drag, drag_slope = platform_forces(constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous, forced, splash)
     return platform_advance(
         constants, codes, row, model, t, surge, velocity_half, below_top, dynamic_mass, top_stiffness, straight_stiffness,
         loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration,

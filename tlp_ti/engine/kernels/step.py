@@ -99,6 +99,7 @@ def initialise(
     loaded: ti.template(),
     setdown: ti.template(),
     forced: ti.template(),
+    splash: ti.template(),
 ):
     """Turn the state at t = 0 (y, v and Y, Y' synchronous) into the staggered start
     v^{-1/2} = v^0 - dt/2 a^0 (V^{-3/2} likewise), so that the scheme starts at second order."""
@@ -143,7 +144,7 @@ def initialise(
         if model != PRESCRIBED:
             velocity = platform_state[row, P_VELOCITY]
             inertia, platform_drag, unused_slope = morison(
-                constants, codes, elements, wave, wave_origin, row, 0.0, cos_phase, sin_phase, velocity, forced
+                constants, codes, elements, wave, wave_origin, row, 0.0, cos_phase, sin_phase, velocity, forced, splash
             )
             force = inertia + platform_drag
             dynamic_mass = constants[F_PLATFORM_MASS]
@@ -172,7 +173,7 @@ def step_row(
     constants: ti.template(), codes: ti.template(), elements: ti.template(), tether: ti.template(), v: ti.template(), snapshots: ti.template(),
     wave: ti.template(), wave_origin: ti.template(), node_current: ti.template(), node_wave: ti.template(), node_table: ti.template(),
     row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot, next_phase,
-    diagnostics: ti.template(), loaded: ti.template(), setdown: ti.template(), forced: ti.template(),
+    diagnostics: ti.template(), loaded: ti.template(), setdown: ti.template(), forced: ti.template(), splash: ti.template(),
 ):
     """One time step of a row from time t: the platform and the tether (unless straight), and the
     wave phase of the next step (``next_phase``). Returns the new platform state, the top slope at
@@ -222,7 +223,7 @@ def step_row(
             sweep_levels(tether, v, row, 1, first_stage, level, half_laplacian, four_b, dt, diagnostics)
             if ti.static(diagnostics):
                 potential = stretch_levels(tether, row, 1, first_stage, level, potential)
-        guess, inertia, platform_drag, drag_slope = platform_forces(constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous, forced)
+        guess, inertia, platform_drag, drag_slope = platform_forces(constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, velocity_half, velocity_previous, forced, splash)
         if has_pass:
             sweep_levels(tether, v, row, first_stage, second_stage, level, half_laplacian, four_b, dt, diagnostics)
             if ti.static(diagnostics):
@@ -248,7 +249,7 @@ def step_row(
         if ti.static(loaded):
             new_surge, new_velocity, mid_velocity, hydrodynamic_force, load_moment = platform_step(
                 constants, codes, elements, wave, wave_origin, row, model, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, below_top, dynamic_mass,
-                top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration, forced,
+                top_stiffness, straight_stiffness, loaded, node_current, node_wave, node_table, point, h00, h10, h01, h11, d00, d10, d01, d11, cw, sw, top_shift, top_acceleration, forced, splash,
             )
             if model != STRAIGHT:
                 if (level & 1) == 0:
@@ -303,6 +304,7 @@ def advance(
     loaded: ti.template(),
     setdown: ti.template(),
     forced: ti.template(),
+    splash: ti.template(),
 ):
     """Advance rows 0..n_rows-1 from sample ``first_sample`` to just past ``stop_sample - 1``,
     storing the tether shapes of the last sample in snapshot ``last_snapshot_slot`` (-1: none).
@@ -313,8 +315,9 @@ def advance(
     ``cycles`` (compile-time): the top slope of every step from sample ``cycle_first_sample`` on
     also goes to the row's turning-point tracker, whose turning points fill ``reversals``
     (emptied by :func:`count_cycles` after each launch); off, none of it is compiled.
-    ``loaded``, ``setdown``, ``forced`` (compile-time): some rows of the batch have tether loads,
-    the set-down or a steady force on the platform; off, the paper's model alone is compiled.
+    ``loaded``, ``setdown``, ``forced``, ``splash`` (compile-time): some rows of the batch have
+    tether loads, the set-down, a steady force on the platform or drag in the splash zone; off,
+    the paper's model alone is compiled.
     """
     ti.loop_config(block_dim=LaunchConfig.block_dim)
     # The loop runs over the fields' fixed capacity: with a compile-time bound LLVM knows the
@@ -366,7 +369,7 @@ def advance(
                     new_surge, new_velocity, plain_mid, unused_force, plain_slope, unused_below, unused_kinetic, unused_potential, unused_tension, unused_stiffness, cos_next, sin_next = step_row(
                         constants, codes, elements, tether, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
                         row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, -1, PHASE_ROTATE,
-                        False, loaded, setdown, forced,
+                        False, loaded, setdown, forced, splash,
                     )
                     if ti.static(cycles):
                         if sample > cycle_first_sample:
@@ -396,7 +399,7 @@ def advance(
                 new_surge, new_velocity, mid_velocity, hydrodynamic_force, slope, below_top, kinetic, potential, tension, stiffness, cos_next, sin_next = step_row(
                     constants, codes, elements, tether, v, snapshots, wave, wave_origin, node_current, node_wave, node_table,
                     row, model, nodes, level, t, cos_phase, sin_phase, surge, velocity_half, velocity_previous, dynamic_mass, slot, next_phase,
-                    True, loaded, setdown, forced,
+                    True, loaded, setdown, forced, splash,
                 )
                 cos_phase = cos_next
                 sin_phase = sin_next
