@@ -52,6 +52,8 @@ CASE_ACCEPTS = {
     "platform.drift": set(),  # only the names none, mean and newman (these need a table)
     "platform.drift_file": set(),  # no value of the table names a drift table
     "platform.splash_zone": set(),  # only the names none, extrapolated and wheeler
+    "platform.hydrodynamics": set(),  # only the names morison and potential-flow (this one needs a database)
+    "platform.hydrodynamics_file": set(),  # no value of the table names a potential-flow database
     "tether.length": POSITIVE,
     "tether.count": {"number"},
     "tether.mass_per_length": POSITIVE,
@@ -380,7 +382,7 @@ def accepted_case_values():
 # of their own instead of in the zip below.
 # Swept, but not written as a case coordinate.
 NOT_A_COORDINATE = {"platform.slices_per_column", "current.exponent"}
-UNSET_BY_DEFAULT = {"platform.file", "platform.drift_file", "wind.profile", "sea.gamma", "sea.spectrum_table", "sea.components", "sea.repeat_period", "sea.displaced_kinematics", "current.keel_depth",
+UNSET_BY_DEFAULT = {"platform.file", "platform.drift_file", "platform.hydrodynamics_file", "wind.profile", "sea.gamma", "sea.spectrum_table", "sea.components", "sea.repeat_period", "sea.displaced_kinematics", "current.keel_depth",
                     "solver.time_step", "solver.node_spacing", "current.shape", "current.profile", "current.profile_depth"}
 
 

@@ -307,11 +307,15 @@ VARIABLES: dict[str, dict] = {
     "platform_wind_shape_coefficient": {"units": "1", "long_name": "shape coefficient Cs of the wind-exposed area"},
     "platform_drift": {"long_name": "second-order wave drift on the platform: none, mean, or newman (mean and slow drift)"},
     "platform_drift_source": {"long_name": "where the platform's mean drift coefficients come from"},
+    "platform_hydrodynamics": {
+        "long_name": "the hull's linear surge hydrodynamics: morison (each element's inertia and added mass) or potential-flow (a BEM database's)"
+    },
+    "platform_hydrodynamics_source": {"long_name": "the potential-flow database the hull's hydrodynamics come from; empty for morison"},
     "platform_splash_zone": {
         "long_name": "columns' drag up to the instantaneous free surface: none (to still water), extrapolated (kinematics above still water those at it) or wheeler (Wheeler stretching)"
     },
     "platform_mass": {"units": "kg", "long_name": "platform mass M"},
-    "platform_added_mass": {"units": "kg", "long_name": "platform surge added mass A = sum (Cm - 1) rho V"},
+    "platform_added_mass": {"units": "kg", "long_name": "platform surge added mass: A = sum (Cm - 1) rho V, or a potential-flow database's at its lowest frequency"},
     "platform_displaced_volume": {"units": "m3", "long_name": "platform displaced volume"},
     "platform_keel_depth": {"units": "m", "long_name": "platform keel depth below still water"},
     "sea_spectrum": {"long_name": "sea state kind"},
@@ -570,6 +574,10 @@ def _case_parameters(cases, packed) -> dict[str, np.ndarray]:
         "platform_drift": column(lambda c: c.platform.drift, object),
         "platform_drift_source": column(lambda c: c.platform.drift_table.source if c.platform.drift_table is not None else "", object),
         "platform_splash_zone": column(lambda c: c.platform.splash_zone, object),
+        "platform_hydrodynamics": column(lambda c: c.platform.hydrodynamics, object),
+        "platform_hydrodynamics_source": column(
+            lambda c: c.platform.hydrodynamic_database.source if c.platform.hydrodynamics == "potential-flow" else "", object
+        ),
         "platform_mass": column(lambda c: c.platform.mass),
         "platform_added_mass": column(lambda c: c.platform_added_mass),
         "platform_displaced_volume": column(lambda c: c.platform.displaced_volume),

@@ -132,7 +132,7 @@ class Campaign:
     fatigue: dict | None = None  # the [fatigue] section, validated; None: no cycle counting
     # solver.precision: the kernels' float type for every chunk and worker of the run
     precision: str = "float64"
-    # The platform files and drift tables the cases read, with the digests of what was read
+    # The platform files, drift tables and potential-flow databases the cases read, with the digests of what was read
     # (load_campaign fills it): "key value sha256 ..." lines, part of the identity.
     references: str = ""
     # index -> (Case, seed), filled by case(): load_campaign builds every case once to validate
@@ -208,7 +208,7 @@ class Campaign:
     @property
     def identity(self) -> str:
         """A digest of what the results depend on: the file's content, the site's data, the
-        platform files and drift tables it names, and the run settings."""
+        platform files, drift tables and potential-flow databases it names, and the run settings."""
         site = self.site.digest if self.site else ""
         return hashlib.sha256((self.text + site + self.references).encode()).hexdigest()
 
@@ -253,7 +253,7 @@ class Campaign:
 
     def _build_case(self, index: int) -> tuple[Case, int]:
         values, seed = self.case_values(index)
-        for key in ("platform.file", "platform.drift_file"):
+        for key in ("platform.file", "platform.drift_file", "platform.hydrodynamics_file"):
             if isinstance(values.get(key), str):
                 # a platform file or drift table named in a campaign lies beside it, as its site records do
                 values[key] = str(Path(self.file).parent / values[key])
@@ -708,7 +708,7 @@ def parse_campaign(document: dict, file: str = "<campaign>", text: str | None = 
 
 
 def _references(campaign: Campaign) -> str:
-    """One line per platform file or drift table the campaign names, with the sha256 of its
+    """One line per platform file, drift table or potential-flow database the campaign names, with the sha256 of its
     bytes, and for a platform file that of the drift table it reads: a resumed run whose
     platform changed on disk is refused like one whose campaign file changed. Empty where the
     campaign names none (its identity is then its text's, as it always was)."""
@@ -716,15 +716,21 @@ def _references(campaign: Campaign) -> str:
 
     folder = Path(campaign.file).parent
     lines = []
-    for key in ("platform.file", "platform.drift_file"):
+    for key in ("platform.file", "platform.drift_file", "platform.hydrodynamics_file"):
         for value in campaign.named_values(key):
             path = folder / Path(value).expanduser()
             lines.append(f"\n{key} {value} sha256 {file_digest(path)[1]}")
+            if key == "platform.hydrodynamics_file" and path.suffix.lower() == ".1" and path.with_suffix(".3").is_file():
+                lines.append(f" .3 sha256 {file_digest(path.with_suffix('.3'))[1]}")  # WAMIT's excitation beside it
             if key == "platform.file":
-                table = load_platform(path).platform.drift_table
+                platform = load_platform(path).platform
+                table, database = platform.drift_table, platform.hydrodynamic_database
                 if table is not None:
                     content = repr((table.omega, table.coefficient)).encode()
                     lines.append(f" drift table sha256 {hashlib.sha256(content).hexdigest()}")
+                if database is not None:
+                    content = repr((database.omega, database.added_mass, database.radiation_damping, database.excitation)).encode()
+                    lines.append(f" potential-flow database sha256 {hashlib.sha256(content).hexdigest()}")
     return "".join(lines)
 
 

@@ -552,7 +552,14 @@ def _wave_table(case: Case, duration: float, first_point: int, node_record=None)
     weight = groups["inertia"]
     if case.platform.diffraction != "none":
         weight = group_inertia_weights(case, synthesis.wave_number)
-    (velocity, acceleration), (force, force_rate) = synthesis.kinematics(groups["x"], groups["depth"], n_grid, inertia_weight=weight)
+    if case.platform.hydrodynamics == "potential-flow":
+        from ..physics.potential_flow import excitation_series
+
+        velocity, acceleration = synthesis.kinematics(groups["x"], groups["depth"], n_grid)
+        platform = case.platform
+        force, force_rate = excitation_series(platform.hydrodynamic_database, synthesis, n_grid, platform.mass, case.tether.straight_stiffness())
+    else:
+        (velocity, acceleration), (force, force_rate) = synthesis.kinematics(groups["x"], groups["depth"], n_grid, inertia_weight=weight)
     table = np.zeros((hull_series(case), n_grid))
     table[layout.W_INERTIA] = force
     table[layout.W_INERTIA_RATE] = force_rate
@@ -638,7 +645,14 @@ def _case_constants(case: Case, dt: float, duration: float):
             # the elevation a cos(k x + phi) at the group's x, in the phase of its velocity
             table[hull, layout.E_SPLASH_COS] = groups["stretch"] * sea.amplitude * np.cos(k * groups["x"])
             table[hull, layout.E_SPLASH_SIN] = groups["stretch"] * sea.amplitude * np.sin(k * groups["x"])
-        if platform.diffraction == "none":
+        if platform.hydrodynamics == "potential-flow":
+            from ..physics.potential_flow import equivalent_excitation
+
+            # F = Re(a X e^{i phase}) with phase = k Y - omega t (the database's x = 0 is the platform's)
+            excitation = equivalent_excitation(platform.hydrodynamic_database, omega, platform.mass, tether.straight_stiffness())
+            inertia_cos = sea.amplitude * excitation.real
+            inertia_sin = -sea.amplitude * excitation.imag
+        elif platform.diffraction == "none":
             inertia_weight = groups["inertia"] * omega
             inertia_cos = np.sum(inertia_weight * table[hull, layout.E_WAVE_SIN])
             inertia_sin = np.sum(inertia_weight * table[hull, layout.E_WAVE_COS])

@@ -134,6 +134,9 @@ class Case:
                 self.wind.spectrum,
                 "'none' (a steady wind) with a regular wave: gusts are synthesised on a random sea's wave grid (give sea.spectrum)",
             )
+        if self.platform.hydrodynamics == "potential-flow" and not self.sea.is_random:
+            # a regular wave's period must lie in the database (a random sea's tails are extended)
+            self.platform.hydrodynamic_database.coefficients(self.sea.angular_frequency)
         limit = self.stability_limit
         if self.solver.time_step is not None and self.solver.time_step > limit:
             raise StabilityError(
@@ -288,11 +291,15 @@ def _describe(value) -> str:
 PLATFORM_KEYS = (
     "preset", "file", "mass", "slices_per_column", "diffraction",
     "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_file", "splash_zone",
+    "hydrodynamics", "hydrodynamics_file",
 )
 # What a platform keeps when its hull is rebuilt with other slices.
-KEPT_ON_REBUILD = ("mass", "diffraction", "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_table", "splash_zone")
+KEPT_ON_REBUILD = (
+    "mass", "diffraction", "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_table", "splash_zone",
+    "hydrodynamics", "hydrodynamic_database",
+)
 # The platform values a change names directly (platform.drift_file sets drift_table).
-DIRECT_PLATFORM_VALUES = ("mass", "diffraction", "wind_area", "wind_height", "wind_shape_coefficient", "splash_zone")
+DIRECT_PLATFORM_VALUES = ("mass", "diffraction", "wind_area", "wind_height", "wind_shape_coefficient", "splash_zone", "hydrodynamics")
 
 
 def _platform_definition(values: dict, platform: Platform):
@@ -338,6 +345,13 @@ def _replace_platform(platform: Platform, changes: dict, definition=None) -> Pla
         direct["drift_table"] = read_drift_table(file, key="platform.drift_file")
     if "drift" in changes:
         direct["drift"] = changes["drift"]
+    if "hydrodynamics_file" in changes:
+        from .potential_flow import read_hydrodynamic_database
+
+        file = changes["hydrodynamics_file"]
+        if isinstance(file, bool) or not isinstance(file, (str, os.PathLike)) or not str(file).strip():
+            raise ParameterError("platform.hydrodynamics_file", file, "the path of a potential-flow database (capytaine NetCDF or WAMIT .1)")
+        direct["hydrodynamic_database"] = read_hydrodynamic_database(file)
     if direct:
         platform = dataclasses.replace(platform, **direct)
     return platform

@@ -20,7 +20,10 @@ A platform file holds
   drift (``drift``: ``"none"``, ``"mean"`` or ``"newman"``, and ``drift_file``, a table of the
   mean drift coefficient by frequency, relative to the platform file's folder; see
   :mod:`tlp_ti.physics.drift`), and the columns' drag up to the instantaneous free surface
-  (``splash_zone``: ``"none"``, ``"extrapolated"`` or ``"wheeler"``; see :class:`Platform`);
+  (``splash_zone``: ``"none"``, ``"extrapolated"`` or ``"wheeler"``; see :class:`Platform`), and
+  the hull's linear hydrodynamics (``hydrodynamics``: ``"morison"`` or ``"potential-flow"``, with
+  ``hydrodynamics_file``, a BEM database relative to the platform file's folder; see
+  :mod:`tlp_ti.physics.potential_flow`);
 * the hull, any mix of ``[[column]]`` (vertical circular columns through the surface: ``x``, ``y``,
   ``diameter``, ``draft``, ``drag_coefficient``, ``inertia_coefficient``), ``[[pontoon]]``
   (horizontal rectangular members: ``start`` and ``end`` = [x, y], ``width``, ``height``,
@@ -69,6 +72,9 @@ DRIFT_MODELS = ("none", "mean", "newman")
 # instantaneous elevation with the kinematics above z = 0 those at z = 0 ("extrapolated",
 # DNV-RP-C205's vertical stretching), or with Wheeler's stretching.
 SPLASH_ZONE_MODELS = ("none", "extrapolated", "wheeler")
+# The hull's linear surge hydrodynamics: Morison's (inertia and added mass of each element) or a
+# potential-flow (BEM) database's (tlp_ti.physics.potential_flow), the drag Morison's in both.
+HYDRODYNAMICS_MODELS = ("morison", "potential-flow")
 # The wind-exposed area's centre, m above still water: where the wind profile is taken.
 WIND_HEIGHTS = (1.0, 1000.0)
 
@@ -135,7 +141,14 @@ class Platform:
     water z' = z - eta): the column from the keel -h to eta is (1 + eta/d) times its linear
     integral from z'_b = (-h - eta) d / (d + eta) to 0, its elements times 1 + eta/d and a strip
     of length eta (1 - h/d) with the keel's kinematics. The columns are :meth:`columns`; pontoons
-    and other elements keep the linear kinematics at their mean depth and their wetted length."""
+    and other elements keep the linear kinematics at their mean depth and their wetted length.
+
+    ``hydrodynamics``: ``"morison"`` (each element's inertia Cm and added mass (Cm - 1) rho V) or
+    ``"potential-flow"``: the wave excitation per frequency, the added mass and the radiation
+    damping of the whole hull from ``hydrodynamic_database`` (a
+    :class:`~tlp_ti.physics.potential_flow.HydrodynamicDatabase`, e.g. capytaine's output), the
+    elements keeping only their drag (see :mod:`tlp_ti.physics.potential_flow` for how the surge
+    equation carries the database)."""
 
     mass: float = 4.5e7
     elements: tuple = ()
@@ -148,6 +161,8 @@ class Platform:
     drift: str = "none"
     drift_table: object = None
     splash_zone: str = "none"
+    hydrodynamics: str = "morison"
+    hydrodynamic_database: object = None
 
     def __post_init__(self):
         set_ = object.__setattr__
@@ -169,6 +184,23 @@ class Platform:
         set_(self, "wind_shape_coefficient", check_number("platform.wind_shape_coefficient", self.wind_shape_coefficient, ge=0, le=5))
         check_choice("platform.drift", self.drift, DRIFT_MODELS)
         check_choice("platform.splash_zone", self.splash_zone, SPLASH_ZONE_MODELS)
+        check_choice("platform.hydrodynamics", self.hydrodynamics, HYDRODYNAMICS_MODELS)
+        if self.hydrodynamic_database is not None:
+            from .potential_flow import HydrodynamicDatabase
+
+            if not isinstance(self.hydrodynamic_database, HydrodynamicDatabase):
+                raise ParameterError("platform.hydrodynamic_database", self.hydrodynamic_database, "a tlp_ti.physics.potential_flow.HydrodynamicDatabase or None")
+        if self.hydrodynamics == "potential-flow":
+            if self.hydrodynamic_database is None:
+                raise ParameterError(
+                    "platform.hydrodynamics_file", None,
+                    "a potential-flow database of the hull (platform.hydrodynamics is 'potential-flow'; the platform has none: name one with platform.hydrodynamics_file)",
+                )
+            if self.diffraction != "none":
+                raise ParameterError(
+                    "platform.diffraction", self.diffraction,
+                    "'none' where platform.hydrodynamics is 'potential-flow' (the database's excitation holds the diffraction of the whole hull)",
+                )
         if self.drift_table is not None:
             from .drift import DriftTable
 
@@ -185,7 +217,12 @@ class Platform:
         return 0.5 * self.wind_shape_coefficient * self.wind_area
 
     def added_mass(self, water_density: float) -> float:
-        """Surge added mass A = sum (Cm - 1) rho V (kg)."""
+        """Surge added mass (kg): Morison's A = sum (Cm - 1) rho V, or with potential flow the
+        database's at its lowest frequency (the one the surge equation carries)."""
+        if self.hydrodynamics == "potential-flow":
+            from .potential_flow import reference_added_mass
+
+            return reference_added_mass(self.hydrodynamic_database)
         return sum((e.inertia_coefficient - 1.0) * water_density * e.volume for e in self.elements)
 
     @property
@@ -250,6 +287,7 @@ TOP_KEYS = ("name", "description", "platform", "column", "pontoon", "element", "
 PLATFORM_KEYS = (
     "mass", "water_depth", "slices_per_column", "check_balance", "balance_tolerance", "diffraction",
     "wind_area", "wind_height", "wind_shape_coefficient", "drift", "drift_file", "splash_zone",
+    "hydrodynamics", "hydrodynamics_file",
 )
 COLUMN_KEYS = ("x", "y", "diameter", "draft", "drag_coefficient", "inertia_coefficient")
 PONTOON_KEYS = ("start", "end", "width", "height", "bottom_depth", "drag_coefficient", "added_mass_coefficient", "slices")
@@ -539,6 +577,12 @@ def parse_platform(
         drift_table = _drift_table(reader, section["drift_file"], source or file, needed=drift != "none")
     elif drift != "none":
         raise ParameterError(reader.key("platform.drift_file"), None, f"given where platform.drift is {drift!r} (the table of mean drift coefficients)")
+    hydrodynamics = check_choice(reader.key("platform.hydrodynamics"), section.get("hydrodynamics", "morison"), HYDRODYNAMICS_MODELS)
+    database = None
+    if "hydrodynamics_file" in section:
+        database = _hydrodynamic_database(reader, section["hydrodynamics_file"], source or file, needed=hydrodynamics != "morison")
+    elif hydrodynamics != "morison":
+        raise ParameterError(reader.key("platform.hydrodynamics_file"), None, f"given where platform.hydrodynamics is {hydrodynamics!r} (the potential-flow database)")
 
     columns = reader.tables(document.get("column"), "column")
     pontoons = reader.tables(document.get("pontoon"), "pontoon")
@@ -562,7 +606,7 @@ def parse_platform(
 
     platform = Platform(
         mass=mass, elements=tuple(elements), preset=preset or name, file=None if preset else (source or str(file)), diffraction=diffraction,
-        drift=drift, drift_table=drift_table, splash_zone=splash_zone, **wind,
+        drift=drift, drift_table=drift_table, splash_zone=splash_zone, hydrodynamics=hydrodynamics, hydrodynamic_database=database, **wind,
     )
     keel = platform.keel_depth
     if not keel < water_depth:
@@ -612,6 +656,22 @@ def _drift_table(reader: _Reader, value, platform_file, needed: bool):
         # the packaged tables are named as the package ships them, not by this machine's paths
         table = dataclasses.replace(table, source=f"{path.name} (packaged with tlp_ti)")
     return table
+
+
+def _hydrodynamic_database(reader: _Reader, value, platform_file, needed: bool):
+    """The potential-flow database a platform file names, its path relative to the file's folder
+    (absent where platform.hydrodynamics is "morison": the platform then has none)."""
+    from .potential_flow import read_hydrodynamic_database
+
+    key = reader.key("platform.hydrodynamics_file")
+    if isinstance(value, bool) or not isinstance(value, str) or not value.strip():
+        raise ParameterError(key, value, "the path of a potential-flow database (capytaine NetCDF or WAMIT .1), relative to the platform file")
+    path = Path(value).expanduser()
+    if not path.is_absolute():
+        path = Path(os.fspath(platform_file)).parent / path
+    if not needed and not path.is_file():
+        return None
+    return read_hydrodynamic_database(path, key=key)
 
 
 def _slices(slices_per_column):

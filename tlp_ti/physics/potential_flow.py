@@ -347,3 +347,91 @@ def _read_wamit(path: Path, key: str, length: float, density: float, gravity: fl
         limits=limits,
         key=key,
     )
+
+
+class DatabaseRangeWarning(UserWarning):
+    """A random sea holds much of its variance at frequencies a potential-flow database does not
+    cover (above its highest frequency the excitation is taken as zero)."""
+
+
+# Above this share of a random sea's elevation variance beyond the database's highest frequency,
+# the sea is run with a DatabaseRangeWarning.
+UNCOVERED_VARIANCE_WARNING = 0.05
+
+
+def reference_added_mass(database: HydrodynamicDatabase) -> float:
+    """The added mass the time-domain surge equation carries (kg): the database's at its lowest
+    frequency, the one nearest the TLP's surge resonance (periods of 60-150 s), where the slow
+    surge from wind and drift responds."""
+    return float(database.added_mass[0])
+
+
+def extended_coefficients(database: HydrodynamicDatabase, omega):
+    """``(A, B, X)`` at any positive ``omega``: the table's inside its range; below it the
+    reference added mass, no radiation damping and the excitation falling as omega^2 (the
+    long-wave limit of inertia and Froude-Krylov forces); above it no excitation (the short waves
+    the table does not hold are taken to excite nothing)."""
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    w = np.asarray(database.omega)
+    inside = (omega >= w[0]) & (omega <= w[-1])
+    below = omega < w[0]
+    added = np.full(omega.shape, reference_added_mass(database))
+    damping = np.zeros(omega.shape)
+    excitation = np.zeros(omega.shape, dtype=complex)
+    if np.any(inside):
+        added[inside], damping[inside], excitation[inside] = database.coefficients(omega[inside])
+    excitation[below] = database.excitation[0] * (omega[below] / w[0]) ** 2
+    return added, damping, excitation
+
+
+def equivalent_excitation(database: HydrodynamicDatabase, omega, mass: float, stiffness: float) -> np.ndarray:
+    """The excitation (N per m of wave amplitude, complex) that drives the time-domain surge
+    equation -- the structural ``mass`` plus :func:`reference_added_mass`, no radiation damping,
+    the tethers' ``stiffness`` -- to the frequency domain's response with the database's ``A(w)``
+    and ``B(w)`` at each frequency:
+
+        X_eq = X (K - w^2 (M + A_ref)) / (K - w^2 (M + A(w)) - i w B(w)).
+
+    One surge equation then serves a regular wave and every component of a random sea: the
+    linear wave-frequency surge is the frequency domain's exactly (straight tethers), the slow
+    surge sees the low-frequency added mass and the radiation's nearly zero damping there. What
+    this leaves out is the radiation's frequency dependence for the forces that are not the
+    first-order excitation: the hull's drag and the second-order drift respond with A_ref."""
+    omega = np.asarray(omega, dtype=float)
+    added, damping, excitation = extended_coefficients(database, omega)
+    reference = reference_added_mass(database)
+    model = stiffness - omega**2 * (mass + reference)
+    exact = stiffness - omega**2 * (mass + added) - 1j * omega * damping
+    result = excitation * model / exact
+    return result if np.ndim(omega) else complex(result[0])
+
+
+def uncovered_variance(database: HydrodynamicDatabase, omega, amplitude) -> float:
+    """The share of a sea's elevation variance (components ``omega``, ``amplitude``) above the
+    database's highest frequency."""
+    omega, amplitude = np.asarray(omega, dtype=float), np.asarray(amplitude, dtype=float)
+    total = float(np.sum(amplitude**2))
+    return float(np.sum(amplitude[omega > database.omega[-1]] ** 2)) / total if total > 0 else 0.0
+
+
+def excitation_series(database: HydrodynamicDatabase, synthesis, n_samples: int, mass: float, stiffness: float):
+    """The excitation force of a synthesised random sea and its time derivative on the wave grid
+    (two arrays of ``n_samples``): each component through :func:`equivalent_excitation`, the
+    platform's reference point x = 0. A DatabaseRangeWarning where more than
+    UNCOVERED_VARIANCE_WARNING of the sea's variance lies above the database."""
+    import warnings
+
+    share = uncovered_variance(database, synthesis.omega, synthesis.amplitude)
+    if share > UNCOVERED_VARIANCE_WARNING:
+        warnings.warn(
+            f"{database.source or 'the potential-flow database'}: {share:.1%} of the sea's variance lies above its highest "
+            f"frequency {database.omega[-1]:.4g} rad/s (period {2 * math.pi / database.omega[-1]:.3g} s), where the excitation "
+            "is taken as zero: extend the database to shorter periods",
+            DatabaseRangeWarning,
+            stacklevel=2,
+        )
+    excitation = equivalent_excitation(database, synthesis.omega, mass, stiffness)
+    # the series runs as exp(+i w t): the component a cos(w t - phi) has the amplitude a e^{i phi}
+    # in exp(-i w t), and the force Re(X a e^{i phi} e^{-i w t}) = Re(conj(X) a e^{-i phi} e^{i w t})
+    base = np.conj(excitation) * synthesis.amplitude * np.exp(-1j * synthesis.phase)
+    return synthesis._series(np.stack([base, 1j * synthesis.omega * base]), n_samples)
