@@ -120,7 +120,8 @@ def test_a_random_seas_surge_is_its_components_through_the_rao(taichi_cpu):
     free = fitted(t[keep], simulated - model, [natural])[0]
     residual = simulated - model - (free.real * np.cos(natural * t[keep]) + free.imag * np.sin(natural * t[keep]))
     residual -= residual.mean()
-    assert np.std(residual) < 0.02 * np.std(model), (np.std(residual), np.std(model))
+    # 0.2 % measured: the wave table's cubic interpolation and the time step
+    assert np.std(residual) < 0.01 * np.std(model), (np.std(residual), np.std(model))
 
 
 def test_the_morison_drag_stays_and_the_morison_inertia_goes():
