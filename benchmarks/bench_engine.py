@@ -4,6 +4,7 @@
     python benchmarks/bench_engine.py --precision float32 (or float64, the default)
     python benchmarks/bench_engine.py --precision both --pairs 5 --sea regular jonswap
     python benchmarks/bench_engine.py --sea jonswap --forcing both --repeats 7
+    python benchmarks/bench_engine.py --sea jonswap --forcing splash-both --repeats 7
 
 ``--precision both``: single against double precision, side by side. Taichi's precision is
 fixed per process (``tlp_ti.init``), so each measurement is a fresh process of this script,
@@ -14,7 +15,9 @@ of the medians (float32 node updates/s over float64's), and a table goes to stde
 ``--forcing wind+drift``: the same cases with a 30 m/s NPD wind on the platform and Newman's slow
 drift (the platform's packaged drift table; a random sea). ``--forcing both``: the batch with and
 without them in one process, their timed runs alternating, and the ratio of the medians of their
-node updates per second.
+node updates per second. ``--forcing wheeler``: the columns' drag to the instantaneous surface
+(``platform.splash_zone = "wheeler"``); ``--forcing splash-both``: with against without it, as
+``both`` does.
 
 Runs the full coupled ``curved`` model (regular wave, current, Morison force on the platform,
 tether drag) for ``--cases`` cases that differ in wave height, wave period and tether drag
@@ -43,6 +46,9 @@ DEEP_CURRENT = [[0.0, 1.5], [1000.0, 0.2]]
 
 
 WIND_AND_DRIFT = {"wind.speed": 30.0, "wind.spectrum": "npd", "platform.drift": "newman"}
+FORCINGS = {"wind+drift": WIND_AND_DRIFT, "wheeler": {"platform.splash_zone": "wheeler"}}
+# --forcing X-both: the forcing each side-by-side run compares with none
+SIDE_BY_SIDE = {"both": "wind+drift", "splash-both": "wheeler"}
 
 
 def build_cases(
@@ -53,8 +59,7 @@ def build_cases(
 
     rng = np.random.default_rng(20261213)
     options = {"solver.nodes": nodes, "tether.loading": loading, "tether.tension_model": tension_model, "tether.wave_cutoff": wave_cutoff}
-    if forcing == "wind+drift":
-        options.update(WIND_AND_DRIFT)
+    options.update(FORCINGS.get(forcing, {}))
     if deep_current:
         options["current.profile"] = DEEP_CURRENT
     if sea != "regular":
@@ -100,8 +105,8 @@ def main(argv=None):
     parser.add_argument("--wave-cutoff", type=float, default=1e-3, help="tether.wave_cutoff")
     parser.add_argument("--repeats", type=int, default=3, help="timed runs of the batch in this process (median reported)")
     parser.add_argument(
-        "--forcing", choices=("none", "wind+drift", "both"), default="none",
-        help="wind and slow drift on the platform (a random sea); both: with against without, in one process",
+        "--forcing", choices=("none", *FORCINGS, *SIDE_BY_SIDE), default="none",
+        help="wind and slow drift on the platform (a random sea), or wheeler (the splash zone); both / splash-both: with against without, in one process",
     )
     args = parser.parse_args(argv)
     if args.precision == "both":
@@ -109,10 +114,10 @@ def main(argv=None):
     if len(args.sea) > 1:
         parser.error("several --sea values need --precision both")
     args.sea = args.sea[0]
-    if args.forcing != "none" and args.sea == "regular":
+    if args.forcing in ("wind+drift", "both") and args.sea == "regular":
         parser.error("--forcing wind+drift needs --sea jonswap (gusts ride a random sea's wave table)")
-    if args.forcing == "both":
-        return forcing_side_by_side(args)
+    if args.forcing in SIDE_BY_SIDE:
+        return forcing_side_by_side(args, SIDE_BY_SIDE[args.forcing])
 
     started = time.perf_counter()
     import tlp_ti
@@ -178,16 +183,16 @@ def main(argv=None):
     )
 
 
-def forcing_side_by_side(args):
-    """The batch with and without wind and slow drift, packed once each, their timed runs
-    alternating in one process."""
+def forcing_side_by_side(args, forced: str = "wind+drift"):
+    """The batch with and without the forcing ``forced`` (wind and slow drift, or the splash
+    zone), packed once each, their timed runs alternating in one process."""
     import tlp_ti
     from tlp_ti import engine
     from tlp_ti.engine.runtime import processor_name
 
     tlp_ti.init(arch=args.arch, precision=args.precision)
     batches, packing = {}, {}
-    for forcing in ("none", "wind+drift"):
+    for forcing in ("none", forced):
         cases = build_cases(args.cases, args.nodes, args.loading, args.tension_model, args.deep_current, args.sea, args.wave_cutoff, forcing)
         engine.run(engine.pack(cases, ("curved",), args.history_interval, args.history_interval))
         started = time.perf_counter()
@@ -196,9 +201,9 @@ def forcing_side_by_side(args):
     packed = batches["none"]
     steps = (packed.n_samples - 1) * int(packed.steps_per_sample[0]) + 1
     updates = (args.nodes - 1) * steps * args.cases
-    rates = {"none": [], "wind+drift": []}
+    rates = {"none": [], forced: []}
     for repeat in range(max(1, args.repeats)):
-        order = ("none", "wind+drift") if repeat % 2 == 0 else ("wind+drift", "none")
+        order = ("none", forced) if repeat % 2 == 0 else (forced, "none")
         for forcing in order:
             started = time.perf_counter()
             raw = engine.run(batches[forcing], args.engine)
@@ -206,15 +211,15 @@ def forcing_side_by_side(args):
             assert (raw.status == 0).all(), "a benchmark case diverged"
     medians = {forcing: statistics.median(values) for forcing, values in rates.items()}
     report = {
-        "mode": "wind and slow drift against none", "processor": processor_name(), "sea": args.sea, "cases": args.cases,
+        "mode": f"{forced} against none", "processor": processor_name(), "sea": args.sea, "cases": args.cases,
         "nodes": args.nodes, "duration_s": args.duration, "precision": args.precision, "node_updates_per_s": rates,
-        "median": medians, "cost_ratio": medians["none"] / medians["wind+drift"], "pack_s": packing,
+        "median": medians, "cost_ratio": medians["none"] / medians[forced], "pack_s": packing,
         "elements": {forcing: int(batch.elements.shape[1]) for forcing, batch in batches.items()},
     }
     print(
-        f"{args.sea}: without {medians['none']:.3g}, with wind and slow drift {medians['wind+drift']:.3g} node updates/s "
+        f"{args.sea}: without {medians['none']:.3g}, with {forced} {medians[forced]:.3g} node updates/s "
         f"(medians of {len(rates['none'])}); cost per node update with / without = {report['cost_ratio']:.3f}; "
-        f"packing {packing['none']:.2f} s / {packing['wind+drift']:.2f} s",
+        f"packing {packing['none']:.2f} s / {packing[forced]:.2f} s",
         file=sys.stderr,
     )
     print(json.dumps(report))
