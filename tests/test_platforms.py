@@ -321,10 +321,16 @@ def test_the_documented_example_file_is_a_valid_platform():
     from tlp_ti.physics.platform import parse_platform
 
     page = (Path(__file__).resolve().parents[1] / "docs" / "workflows" / "platforms.md").read_text()
-    (block,) = re.findall(r"^```toml\n(.*?)^```", page, re.S | re.M)
+    block, *snippets = re.findall(r"^```toml\n(.*?)^```", page, re.S | re.M)
     definition = parse_platform(tomllib.loads(block), file="platforms.md")
     assert definition.tether_count == 8 and definition.balance() == pytest.approx(1.0, abs=0.01)
     assert len(definition.platform.elements) == 2 * 5 + 4
+    # the page's other snippets are [platform] keys a platform file takes
+    from tlp_ti.physics.platform import PLATFORM_KEYS
+
+    assert snippets
+    for snippet in snippets:
+        assert set(tomllib.loads(snippet)["platform"]) <= set(PLATFORM_KEYS), snippet
 
 
 @pytest.mark.parametrize("preset, low, high", [("issc-tlp", 1.9, 2.2), ("mit-nrel-tlp", 0.9, 1.05)])

@@ -570,19 +570,17 @@ def parse_platform(
         "wind_height": reader.number(section, "platform", "wind_height", default=10.0, unit="m", ge=WIND_HEIGHTS[0], le=WIND_HEIGHTS[1]),
         "wind_shape_coefficient": reader.number(section, "platform", "wind_shape_coefficient", default=1.0, ge=0, le=5),
     }
-    drift = check_choice(reader.key("platform.drift"), section.get("drift", "none"), DRIFT_MODELS)
     splash_zone = check_choice(reader.key("platform.splash_zone"), section.get("splash_zone", "none"), SPLASH_ZONE_MODELS)
-    drift_table = None
-    if "drift_file" in section:
-        drift_table = _drift_table(reader, section["drift_file"], source or file, needed=drift != "none")
-    elif drift != "none":
-        raise ParameterError(reader.key("platform.drift_file"), None, f"given where platform.drift is {drift!r} (the table of mean drift coefficients)")
-    hydrodynamics = check_choice(reader.key("platform.hydrodynamics"), section.get("hydrodynamics", "morison"), HYDRODYNAMICS_MODELS)
-    database = None
-    if "hydrodynamics_file" in section:
-        database = _hydrodynamic_database(reader, section["hydrodynamics_file"], source or file, needed=hydrodynamics != "morison")
-    elif hydrodynamics != "morison":
-        raise ParameterError(reader.key("platform.hydrodynamics_file"), None, f"given where platform.hydrodynamics is {hydrodynamics!r} (the potential-flow database)")
+    from .drift import read_drift_table
+    from .potential_flow import read_hydrodynamic_database
+
+    drift, drift_table = _model_with_file(
+        reader, section, source or file, "drift", DRIFT_MODELS, "drift_file", read_drift_table, "table of mean drift coefficients"
+    )
+    hydrodynamics, database = _model_with_file(
+        reader, section, source or file, "hydrodynamics", HYDRODYNAMICS_MODELS, "hydrodynamics_file", read_hydrodynamic_database,
+        "potential-flow database (capytaine NetCDF or WAMIT .1)",
+    )
 
     columns = reader.tables(document.get("column"), "column")
     pontoons = reader.tables(document.get("pontoon"), "pontoon")
@@ -637,41 +635,32 @@ def parse_platform(
     return definition
 
 
-def _drift_table(reader: _Reader, value, platform_file, needed: bool):
-    """The drift table a platform file names, its path relative to the file's folder. A table that
-    is not there where the file does not use it (``needed`` false: platform.drift "none") leaves
-    the platform without one: a preset's file copied elsewhere to be edited still loads, and
-    asking for the drift then says that the platform has no table."""
-    from .drift import read_drift_table
-
+def _model_with_file(reader: _Reader, section: dict, platform_file, name: str, choices: tuple, file_name: str, read, what: str):
+    """A platform file's model choice ``name`` (its first choice the default) and the file
+    ``file_name`` it reads (``read(path, key=...)``), relative to the platform file's folder. A
+    file that is not there where the model is the default leaves the platform without one: a
+    preset's file copied elsewhere to be edited still loads, and asking for the model then says
+    that the platform has none."""
+    default = choices[0]
+    model = check_choice(reader.key(f"platform.{name}"), section.get(name, default), choices)
+    key = reader.key(f"platform.{file_name}")
+    if file_name not in section:
+        if model != default:
+            raise ParameterError(key, None, f"given where platform.{name} is {model!r} (the {what})")
+        return model, None
+    value = section[file_name]
     if isinstance(value, bool) or not isinstance(value, str) or not value.strip():
-        raise ParameterError(reader.key("platform.drift_file"), value, "the path of a drift-coefficient table, relative to the platform file")
+        raise ParameterError(key, value, f"the path of a {what}, relative to the platform file")
     path = Path(value).expanduser()
     if not path.is_absolute():
         path = Path(os.fspath(platform_file)).parent / path
-    if not needed and not path.is_file():
-        return None
-    table = read_drift_table(path, key=reader.key("platform.drift_file"))
+    if model == default and not path.is_file():
+        return model, None
+    loaded = read(path, key=key)
     if path.resolve().parent == PACKAGED:
-        # the packaged tables are named as the package ships them, not by this machine's paths
-        table = dataclasses.replace(table, source=f"{path.name} (packaged with tlp_ti)")
-    return table
-
-
-def _hydrodynamic_database(reader: _Reader, value, platform_file, needed: bool):
-    """The potential-flow database a platform file names, its path relative to the file's folder
-    (absent where platform.hydrodynamics is "morison": the platform then has none)."""
-    from .potential_flow import read_hydrodynamic_database
-
-    key = reader.key("platform.hydrodynamics_file")
-    if isinstance(value, bool) or not isinstance(value, str) or not value.strip():
-        raise ParameterError(key, value, "the path of a potential-flow database (capytaine NetCDF or WAMIT .1), relative to the platform file")
-    path = Path(value).expanduser()
-    if not path.is_absolute():
-        path = Path(os.fspath(platform_file)).parent / path
-    if not needed and not path.is_file():
-        return None
-    return read_hydrodynamic_database(path, key=key)
+        # packaged files are named as the package ships them, not by this machine's paths
+        loaded = dataclasses.replace(loaded, source=f"{path.name} (packaged with tlp_ti)")
+    return model, loaded
 
 
 def _slices(slices_per_column):
