@@ -527,6 +527,9 @@ def parameter_rows():
         elif key == "platform.drift_file":
             table = case.platform.drift_table
             default = "-" if table is None else table.source
+        elif key == "platform.hydrodynamics_file":
+            database = case.platform.hydrodynamic_database
+            default = "-" if database is None else database.source
         elif key == "platform.slices_per_column":
             default = inspect.signature(PLATFORM_PRESETS[case.platform.preset]).parameters[name].default
         else:
