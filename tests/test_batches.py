@@ -136,19 +136,26 @@ def test_kernels_stay_in_bounds_under_taichi_debug_mode():
 
     with tempfile.TemporaryDirectory() as folder:
         environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
-        subprocess.run([sys.executable, "-c", script], cwd=folder, check=True, timeout=1200, env=environment)
+        # the checked run in its own process, while this one makes the unchecked run beside it
+        checked_run = subprocess.Popen([sys.executable, "-c", script], cwd=folder, env=environment)
+        try:
+            cases = [
+                tlp_ti.paper_case(**{"tether.length": 300.0, "solver.nodes": 7}),
+                tlp_ti.paper_case(**{"platform.slices_per_column": 2, "solver.nodes": 13}),
+            ]
+            ds = tlp_ti.simulate(cases, duration=5.0, models=["curved", "straight", "prescribed"], snapshot_times=[0.0, 2.5, 5.0])
+            namespace = {}
+            exec(LOADED_CASES, namespace)
+            loaded = tlp_ti.simulate(namespace["LOADED"], duration=5.0, models=["curved", "straight", "prescribed"], snapshot_times=[5.0])
+            assert checked_run.wait(timeout=1200) == 0, "the run under Taichi's debug mode failed (its stderr above)"
+        finally:
+            if checked_run.poll() is None:
+                checked_run.kill()
+                checked_run.wait()
         checked = np.load(os.path.join(folder, "out.npy"))
         checked_loaded = np.load(os.path.join(folder, "loaded.npy"))
         checked_alone = np.load(os.path.join(folder, "alone.npy"))
-    cases = [
-        tlp_ti.paper_case(**{"tether.length": 300.0, "solver.nodes": 7}),
-        tlp_ti.paper_case(**{"platform.slices_per_column": 2, "solver.nodes": 13}),
-    ]
-    ds = tlp_ti.simulate(cases, duration=5.0, models=["curved", "straight", "prescribed"], snapshot_times=[0.0, 2.5, 5.0])
     np.testing.assert_array_equal(checked, ds.surge.values)
-    namespace = {}
-    exec(LOADED_CASES, namespace)
-    loaded = tlp_ti.simulate(namespace["LOADED"], duration=5.0, models=["curved", "straight", "prescribed"], snapshot_times=[5.0])
     np.testing.assert_array_equal(checked_loaded, loaded.top_slope.values)
     assert int(loaded.tether_first_wave_point.isel(case=0)) == namespace["LOADED"][0].segments
     np.testing.assert_array_equal(checked_alone, loaded.top_slope.isel(case=[0], model=[0]).values)

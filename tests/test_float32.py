@@ -132,17 +132,20 @@ def _worker(precision: str, path: str):
 
 @pytest.fixture(scope="module")
 def both(tmp_path_factory):
-    """{precision: the worker's numbers}, each from its own fresh process."""
+    """{precision: the worker's numbers}, each from its own fresh process, the two side by side."""
     folder = tmp_path_factory.mktemp("float32")
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
-    results = {}
+    workers = {}
     for precision in ("float64", "float32"):
-        path = folder / f"{precision}.npz"
-        done = subprocess.run(
-            [sys.executable, __file__, precision, str(path)], env=environment, capture_output=True, text=True, timeout=1800
-        )
-        assert done.returncode == 0, done.stderr[-4000:]
-        results[precision] = dict(np.load(path))
+        with open(folder / f"{precision}.log", "w") as log:  # a file, not a pipe: neither worker waits on the other's reader
+            workers[precision] = subprocess.Popen(
+                [sys.executable, __file__, precision, str(folder / f"{precision}.npz")], env=environment, stdout=log, stderr=subprocess.STDOUT
+            )
+    results = {}
+    for precision, worker in workers.items():
+        returncode = worker.wait(timeout=1800)
+        assert returncode == 0, (folder / f"{precision}.log").read_text()[-4000:]
+        results[precision] = dict(np.load(folder / f"{precision}.npz"))
     return results
 
 

@@ -4,7 +4,6 @@ boolean and a plain number: accepted where the tables below say so, otherwise a 
 (exit code 2, nothing written). Never a traceback."""
 
 import math
-import shutil
 from pathlib import Path
 
 import pytest
@@ -13,6 +12,10 @@ from tlp_ti.campaigns import CampaignError, load_campaign
 from tlp_ti.cli import main
 
 SITE_A = Path(__file__).resolve().parents[1] / "studies" / "data" / "ec_benchmark_A.txt.gz"
+# The sweeps below read and fit a record for every value (twice where it is refused: load_campaign,
+# then the run command): the first year of dataset A (1996), a tenth of its rows, which every key
+# and option accepts or refuses as the whole record, naming the same key.
+SITE_YEAR = "ec_benchmark_A_1996.txt.gz"
 
 # label: (TOML text, command-line text)
 VALUES = {
@@ -32,7 +35,7 @@ VALUES = {
 }
 
 BASE = {
-    "file": '"ec_benchmark_A.txt.gz"',
+    "file": f'"{SITE_YEAR}"',
     "method": '"both"',
     "return_periods": "[100.0]",
     "seeds": "3",
@@ -80,8 +83,13 @@ def campaign_text(key, value):
 
 @pytest.fixture(scope="module")
 def folder(tmp_path_factory):
+    import gzip
+
     folder = tmp_path_factory.mktemp("site_fuzz")
-    shutil.copy(SITE_A, folder / SITE_A.name)
+    header, *rows = gzip.decompress(SITE_A.read_bytes()).decode().splitlines()
+    year = [row for row in rows if row.startswith("1996-")]
+    assert len(year) > 8000  # hourly, the whole year
+    (folder / SITE_YEAR).write_bytes(gzip.compress(("\n".join([header, *year]) + "\n").encode()))
     return folder
 
 
@@ -125,11 +133,11 @@ OPTIONS = {
 
 @pytest.mark.parametrize("option", sorted(OPTIONS))
 @pytest.mark.slow
-def test_every_site_command_option_with_every_kind_of_value(tmp_path, option, capsys):
+def test_every_site_command_option_with_every_kind_of_value(folder, tmp_path, option, capsys):
     for label, (_, text) in VALUES.items():
         out = tmp_path / f"{option.strip('-')}-{label}"
         try:
-            code = main(["site", str(SITE_A), "-o", str(out), f"{option}={text}"])
+            code = main(["site", str(folder / SITE_YEAR), "-o", str(out), f"{option}={text}"])
         except SystemExit as exit_:  # argparse's own refusal of a value it cannot parse
             code = exit_.code
         if label in OPTIONS[option]:

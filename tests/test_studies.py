@@ -13,18 +13,91 @@ import tlp_ti
 REPOSITORY = Path(__file__).resolve().parents[1]
 
 
+def _environment():
+    return dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
+
+
 def run_study(name, *arguments):
-    environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
     return subprocess.run(
-        [sys.executable, str(REPOSITORY / "studies" / name), *arguments], capture_output=True, text=True, env=environment, timeout=1200
+        [sys.executable, str(REPOSITORY / "studies" / name), *arguments], capture_output=True, text=True, env=_environment(), timeout=1200
     )
+
+
+def run_studies(name, *argument_lists):
+    """run_study for each list of arguments, the processes side by side: each a refusal, whose time
+    is the interpreter's start and the imports. Completed processes in the order given."""
+    processes = [
+        subprocess.Popen(
+            [sys.executable, str(REPOSITORY / "studies" / name), *arguments], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_environment()
+        )
+        for arguments in argument_lists
+    ]
+    done = []
+    for process in processes:
+        stdout, stderr = process.communicate(timeout=1200)
+        done.append(subprocess.CompletedProcess(process.args, process.returncode, stdout, stderr))
+    return done
+
+
+SITE_A = str(REPOSITORY / "studies" / "data" / "ec_benchmark_A.txt.gz")
+# The studies at small size, per test: the script and its arguments after -o FOLDER.
+STUDIES = {
+    "test_depth_ensemble_small": ("depth_ensemble.py", "--lengths", "300", "1200", "--realizations", "3", "--duration", "900", "--spinup", "200"),
+    "test_random_sea_reliability_small": ("random_sea_reliability.py", "--realizations", "5", "--duration", "900", "--spinup", "200"),
+    "test_long_term_reliability_small": ("long_term_reliability.py",),
+    "test_connection_fatigue_over_a_site_small": (
+        "connection_fatigue.py", "--site", SITE_A, "--node-spacing", "25",
+        "--lengths", "300", "--seeds", "2", "--duration", "300", "--spinup", "100", "--height-step", "3", "--period-step", "3",
+    ),
+    "test_connection_fatigue_by_length_keeps_the_range_bins_bounds": (
+        "connection_fatigue.py", "--lengths", "300", "--realizations", "1", "--duration", "300", "--spinup", "50"
+    ),
+    "test_tether_loads_small": ("tether_loads.py", "--small"),
+    "test_real_platforms_small": ("real_platforms.py", "--small", "-q"),
+    "test_wind_and_drift_small": ("wind_and_drift.py", "-q"),
+}
+
+
+class _Started:
+    """A study's process, its output in ``folder`` and its stdout and stderr in files beside it
+    (not pipes: a study that prints more than a pipe holds must not wait on a reader)."""
+
+    def __init__(self, folder, logs, script, *arguments):
+        self.folder, self.stdout, self.stderr = folder, logs / "stdout", logs / "stderr"
+        with open(self.stdout, "w") as stdout, open(self.stderr, "w") as stderr:
+            self.process = subprocess.Popen(
+                [sys.executable, str(REPOSITORY / "studies" / script), "-o", str(folder), *arguments], stdout=stdout, stderr=stderr, env=_environment()
+            )
+
+    def finish(self):
+        returncode = self.process.wait(timeout=1200)
+        return subprocess.CompletedProcess(self.process.args, returncode, self.stdout.read_text(), self.stderr.read_text())
+
+
+@pytest.fixture(scope="module")
+def started(request, tmp_path_factory):
+    """The selected tests' studies, started side by side when the first of them runs: most of a
+    small study's time is one core's (imports, kernel compilation, analysis), so two cores run two
+    at once. Each test then waits for its own; the results are the same, the seeds fixed."""
+    selected = [item.originalname for item in request.session.items if item.module is request.module]
+    processes = {test: _Started(tmp_path_factory.mktemp(test), tmp_path_factory.mktemp(f"{test}_logs"), *STUDIES[test]) for test in STUDIES if test in selected}
+    yield processes
+    for study in processes.values():
+        if study.process.poll() is None:
+            study.process.kill()
+            study.process.wait()
+
+
+@pytest.fixture
+def study(request, started):
+    """(output folder, completed process) of this test's study in STUDIES."""
+    run = started[request.node.originalname]
+    return run.folder, run.finish()
 
 
 @pytest.mark.slow
-def test_depth_ensemble_small(tmp_path):
-    done = run_study(
-        "depth_ensemble.py", "-o", str(tmp_path), "--lengths", "300", "1200", "--realizations", "3", "--duration", "900", "--spinup", "200"
-    )
+def test_depth_ensemble_small(study):
+    tmp_path, done = study
     assert done.returncode == 0, done.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["depth_cases.nc", "depth_ensemble.nc", "depth_summary.md", "fig_depth.png"]
     ensemble = tlp_ti.open_results(tmp_path / "depth_ensemble.nc")
@@ -37,8 +110,8 @@ def test_depth_ensemble_small(tmp_path):
 
 
 @pytest.mark.slow
-def test_random_sea_reliability_small(tmp_path):
-    done = run_study("random_sea_reliability.py", "-o", str(tmp_path), "--realizations", "5", "--duration", "900", "--spinup", "200")
+def test_random_sea_reliability_small(study):
+    tmp_path, done = study
     assert done.returncode == 0, done.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "fig_extreme_loads.png",
@@ -61,8 +134,8 @@ def test_reliability_refuses_a_bad_probability(tmp_path):
 
 
 @pytest.mark.slow
-def test_long_term_reliability_small(tmp_path):
-    done = run_study("long_term_reliability.py", "-o", str(tmp_path))
+def test_long_term_reliability_small(study):
+    tmp_path, done = study
     assert done.returncode == 0, done.stderr
     names = {p.name for p in tmp_path.iterdir()}
     expected = {"site_A.nc", "long_term_A_300m.nc", "long_term_no_limit_A_300m.nc", "contour_A_300m.nc", "long_term_summary.nc", "long_term_summary.md"}
@@ -90,21 +163,22 @@ def test_long_term_reliability_small(tmp_path):
 @pytest.mark.slow
 def test_long_term_reliability_refuses_a_bad_site(tmp_path):
     (tmp_path / "bad.csv").write_text("hs,tz\n1,5\n")
-    done = run_study("long_term_reliability.py", "-o", str(tmp_path / "out"), "--site", str(tmp_path / "bad.csv"))
-    assert done.returncode == 2 and "at least 200 valid sea states" in done.stderr
-    assert not (tmp_path / "out").exists()
-    for flag, value, message in (("--steepness-limit", "-1", "--steepness-limit"), ("--refits", "0", "--refits"), ("--refits", "1000000000", "--refits"), ("--block", "40000", "--block")):
-        done = run_study("long_term_reliability.py", "-o", str(tmp_path / "out"), flag, value)
+    refusals = (("--steepness-limit", "-1", "--steepness-limit"), ("--refits", "0", "--refits"), ("--refits", "1000000000", "--refits"), ("--block", "40000", "--block"))
+    first, *rest = run_studies(
+        "long_term_reliability.py",
+        ["-o", str(tmp_path / "out"), "--site", str(tmp_path / "bad.csv")],
+        *(["-o", str(tmp_path / "out"), flag, value] for flag, value, _ in refusals),
+    )
+    assert first.returncode == 2 and "at least 200 valid sea states" in first.stderr
+    for (flag, value, message), done in zip(refusals, rest, strict=True):
         assert done.returncode == 2 and message in done.stderr, (flag, value, done.stderr)
         assert "Traceback" not in done.stderr
-        assert not (tmp_path / "out").exists()
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.slow
-def test_connection_fatigue_over_a_site_small(tmp_path):
-    small = ["--lengths", "300", "--seeds", "2", "--duration", "300", "--spinup", "100", "--height-step", "3", "--period-step", "3"]
-    site = ["--site", str(REPOSITORY / "studies" / "data" / "ec_benchmark_A.txt.gz"), "--node-spacing", "25"]
-    done = run_study("connection_fatigue.py", "-o", str(tmp_path), *site, *small)
+def test_connection_fatigue_over_a_site_small(study):
+    tmp_path, done = study
     assert done.returncode == 0, done.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["connection_fatigue_site.md", "fatigue_long_term_300m.nc", "fatigue_long_term_cases_300m.nc"]
     analysis = tlp_ti.open_results(tmp_path / "fatigue_long_term_300m.nc")
@@ -120,19 +194,21 @@ def test_connection_fatigue_over_a_site_small(tmp_path):
 @pytest.mark.slow
 def test_connection_fatigue_refuses_a_bad_site_or_seed_count(tmp_path):
     (tmp_path / "bad.csv").write_text("hs,tz\n1,5\n")
-    done = run_study("connection_fatigue.py", "-o", str(tmp_path / "out"), "--site", str(tmp_path / "bad.csv"))
-    assert done.returncode == 2 and "at least 200 valid sea states" in done.stderr
-    site = str(REPOSITORY / "studies" / "data" / "ec_benchmark_A.txt.gz")
-    done = run_study("connection_fatigue.py", "-o", str(tmp_path / "out"), "--site", site, "--seeds", "0")
-    assert done.returncode == 2 and "--seeds must be an integer >= 1" in done.stderr
-    done = run_study("connection_fatigue.py", "-o", str(tmp_path / "out"), "--site", site, "--stress-per-radian", "-5")
-    assert done.returncode == 2 and "--stress-per-radian must be > 0" in done.stderr
+    bad_site, no_seeds, negative_stress = run_studies(
+        "connection_fatigue.py",
+        ["-o", str(tmp_path / "out"), "--site", str(tmp_path / "bad.csv")],
+        ["-o", str(tmp_path / "out"), "--site", SITE_A, "--seeds", "0"],
+        ["-o", str(tmp_path / "out"), "--site", SITE_A, "--stress-per-radian", "-5"],
+    )
+    assert bad_site.returncode == 2 and "at least 200 valid sea states" in bad_site.stderr
+    assert no_seeds.returncode == 2 and "--seeds must be an integer >= 1" in no_seeds.stderr
+    assert negative_stress.returncode == 2 and "--stress-per-radian must be > 0" in negative_stress.stderr
     assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.slow
-def test_connection_fatigue_by_length_keeps_the_range_bins_bounds(tmp_path):
-    done = run_study("connection_fatigue.py", "-o", str(tmp_path), "--lengths", "300", "--realizations", "1", "--duration", "300", "--spinup", "50")
+def test_connection_fatigue_by_length_keeps_the_range_bins_bounds(study):
+    tmp_path, done = study
     assert done.returncode == 0, done.stderr
     counted = tlp_ti.open_results(tmp_path / "connection_fatigue.nc")
     for name in ("top_slope_range", "tether_force_range"):
@@ -142,8 +218,8 @@ def test_connection_fatigue_by_length_keeps_the_range_bins_bounds(tmp_path):
 
 
 @pytest.mark.slow
-def test_tether_loads_small(tmp_path):
-    done = run_study("tether_loads.py", "-o", str(tmp_path), "--small")
+def test_tether_loads_small(study):
+    tmp_path, done = study
     assert done.returncode == 0, done.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "fig_tether_loads.png",
@@ -185,8 +261,8 @@ def test_tether_loads_small(tmp_path):
 
 
 @pytest.mark.slow
-def test_real_platforms_small(tmp_path):
-    done = run_study("real_platforms.py", "-o", str(tmp_path), "--small", "-q")
+def test_real_platforms_small(study):
+    tmp_path, done = study
     assert done.returncode == 0, done.stderr
     presets = ["simiu-carasso-1985", "issc-tlp", "mit-nrel-tlp"]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
@@ -225,22 +301,23 @@ def test_real_platforms_small(tmp_path):
     assert "| the paper's | curved |" in done.stdout and "| MIT/NREL TLP | straight |" in done.stdout
 
     (tmp_path / "bad.csv").write_text("hs,tz\n1,5\n")
-    for arguments, message in (
+    refusals = (
         (["--platforms", "issc"], "--platforms"),
         (["--platforms", "issc-tlp", "issc-tlp"], "each preset once"),
         (["--periods", "1"], "--periods"),
         (["--site", str(tmp_path / "bad.csv")], "at least 200 valid sea states"),
         (["--diffraction", "wamit"], "--diffraction"),
-    ):
-        done = run_study("real_platforms.py", "-o", str(tmp_path / "out"), *arguments)
+    )
+    refused = run_studies("real_platforms.py", *(["-o", str(tmp_path / "out"), *arguments] for arguments, _ in refusals))
+    for (arguments, message), done in zip(refusals, refused, strict=True):
         assert done.returncode == 2 and message in done.stderr, (arguments, done.stderr)
         assert "Traceback" not in done.stderr
-        assert not (tmp_path / "out").exists()
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.slow
-def test_wind_and_drift_small(tmp_path):
-    done = run_study("wind_and_drift.py", "-o", str(tmp_path), "-q")
+def test_wind_and_drift_small(study):
+    tmp_path, done = study
     assert done.returncode == 0, done.stderr
     names = {p.name for p in tmp_path.iterdir()}
     configurations = ("waves", "wind", "drift", "both")
