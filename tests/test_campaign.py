@@ -261,7 +261,8 @@ def test_interrupt_keeps_finished_chunks(serial, tmp_path):
 
 @pytest.mark.slow
 def test_ctrl_c_exits_130_with_a_message(tmp_path):
-    path = write(tmp_path, SMALL.replace("duration = 120.0", "duration = 600.0"))
+    # 160 chunks: however fast the machine, the run is still going when the signal comes after the first
+    path = write(tmp_path, SMALL.replace("duration = 120.0", "duration = 600.0").replace("realizations = 3", "realizations = 40"))
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPOSITORY), os.environ.get("PYTHONPATH", "")]))
     process = subprocess.Popen(
         [sys.executable, "-m", "tlp_ti", "run", str(path), "-o", "out", "--chunk-size", "1", "--no-progress"],
