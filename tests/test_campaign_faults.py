@@ -572,10 +572,18 @@ def test_ctrl_c_while_a_chunk_is_written_stops_after_it_with_the_chunk_kept(seri
         return write(ds, target, **options)
 
     monkeypatch.setattr(dataset, "write_netcdf", write_then_signal)
+    # the run installs its handler only over Python's own: put that in place, whatever ran before
+    monkeypatch.setattr(runner._Interrupts, "holding", 0)
+    monkeypatch.setattr(runner._Interrupts, "pending", False)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     out = tmp_path / "out"
-    with pytest.raises(KeyboardInterrupt):
-        run_campaign(load_campaign(path), out, chunk_size=2, progress=False)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_campaign(load_campaign(path), out, chunk_size=2, progress=False)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
     chunks = manifest_of(out)["chunks"]
     assert [c["done"] for c in chunks] == [True, False, False]
     assert (out / chunks[0]["file"]).stat().st_size == chunks[0]["bytes"]

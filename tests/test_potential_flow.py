@@ -71,9 +71,10 @@ def test_the_capytaine_file_is_what_capytaine_computes(tmp_path):
     path = tmp_path / "rerun.nc"
     module.main(["-o", str(path)])
     stored, rerun = read_hydrodynamic_database(CYLINDER), read_hydrodynamic_database(path)
-    # capytaine's reruns differ by a few 1e-8 (its Green function tabulation, threads)
-    assert np.allclose(stored.added_mass, rerun.added_mass, rtol=1e-6)
-    assert np.allclose(stored.excitation, rerun.excitation, rtol=1e-6)
+    # capytaine's reruns differ (its finite-depth Green function's fit, threads): by a few 1e-8 at
+    # most frequencies, by up to 2.4e-4 at the lowest seen
+    assert np.allclose(stored.added_mass, rerun.added_mass, rtol=1e-3)
+    assert np.allclose(stored.excitation, rerun.excitation, rtol=1e-3)
 
 
 def _write_wamit(folder: Path, db: HydrodynamicDatabase, length: float, rho: float = 1025.0, g: float = 9.80665, limits=True) -> Path:
