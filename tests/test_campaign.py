@@ -267,21 +267,14 @@ def test_ctrl_c_exits_130_with_a_message(tmp_path):
     process = subprocess.Popen(
         [sys.executable, "-m", "tlp_ti", "run", str(path), "-o", "out", "--chunk-size", "1", "--no-progress"],
         cwd=tmp_path, env=environment, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        # a child inherits an ignored SIGINT (a test before may leave this process's so): give it the
+        # terminal's default, as a shell does for a command in the foreground
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     manifest = tmp_path / "out" / "manifest.json"
     wait_for_a_finished_chunk(manifest)
-    # A signal that lands while the child is inside native code that does not pass it on is lost
-    # (seen on a loaded machine): another follows only if the child is still running 10 s later,
-    # long after a received one has stopped it.
-    for attempt in range(6):
-        process.send_signal(signal.SIGINT)
-        try:
-            _, stderr = process.communicate(timeout=10)
-            break
-        except subprocess.TimeoutExpired:
-            continue
-    else:
-        _, stderr = process.communicate(timeout=1200)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=1200)
     assert process.returncode == 130, stderr[-2000:]
     assert "interrupted; finished chunks are kept" in stderr
     assert not list((tmp_path / "out" / "chunks").glob("*.tmp"))
